@@ -1,0 +1,14 @@
+"""electrovesicle: axisymmetric phase-field simulation of vesicles in electric fields.
+
+Model: "A phase field method for simulating morphological evolution of vesicles in electric
+fields" (see docs/model.md). SI units at every public interface.
+"""
+
+__version__ = "0.1.0"
+
+from .api import run  # noqa: E402
+from .config_io import load_config, load_preset  # noqa: E402
+from .driver import Result  # noqa: E402
+from .parameters import Config, ConfigError  # noqa: E402
+
+__all__ = ["Config", "ConfigError", "Result", "__version__", "load_config", "load_preset", "run"]

@@ -1,0 +1,5 @@
+"""``python -m electrovesicle``."""
+
+from .cli import main
+
+raise SystemExit(main())

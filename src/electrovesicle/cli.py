@@ -1,0 +1,70 @@
+"""Command line: ``electrovesicle run | presets | config``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+
+from .config_io import apply_overrides, dump_toml, load_config
+from .parameters import ConfigError
+from .presets import PRESET_DESCRIPTIONS
+
+__all__ = ["main"]
+
+EXIT_BAD_INPUT = 2
+EXIT_FAILED_RUN = 3
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="electrovesicle", description="Phase-field vesicles in electric fields.")
+    parser.add_argument("-v", "--verbose", action="count", default=0, help="more logging (-vv for every step)")
+    sub = parser.add_subparsers(dest="command", required=True)
+    run = sub.add_parser("run", help="simulate a preset or a TOML file to equilibrium")
+    run.add_argument("config", help="preset name or FILE.toml")
+    run.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    run.add_argument("--out", default=None, help="run folder (default runs/<config name>)")
+    run.add_argument("--overwrite", action="store_true", help="allow a non-empty --out folder")
+    run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sub.add_parser("presets", help="list the presets")
+    cfg = sub.add_parser("config", help="print the resolved TOML of a preset or file")
+    cfg.add_argument("config", help="preset name or FILE.toml")
+    cfg.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    return parser
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .api import run
+
+    config = apply_overrides(load_config(args.config), args.overrides)
+    out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
+    result = run(config, out=out, progress=not args.no_progress, overwrite=args.overwrite)
+    print(json.dumps({k: result.summary[k] for k in ("status", "steps", "time", "bending_energy_J")}))
+    print(f"run folder: {out}")
+    return 0 if not result.status.startswith("failed") else EXIT_FAILED_RUN
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point; returns the exit code (0 ok, 2 bad input, 3 failed run)."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=[logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)],
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        if args.command == "presets":
+            for name, text in PRESET_DESCRIPTIONS.items():
+                print(f"{name:12s} {text}")
+            return 0
+        if args.command == "config":
+            print(dump_toml(apply_overrides(load_config(args.config), args.overrides)), end="")
+            return 0
+        return _cmd_run(args)
+    except ConfigError as err:
+        print(f"electrovesicle: error: {err}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,124 @@
+"""Reading and writing configurations: TOML files, presets and ``section.key=value`` overrides."""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import tomllib
+from pathlib import Path
+from typing import Any
+
+from .parameters import SECTIONS, Config, ConfigError, toml_key
+from .presets import PRESETS
+
+__all__ = ["config_from_dict", "config_to_dict", "dump_toml", "load_config", "load_preset", "apply_overrides"]
+
+
+def _did_you_mean(name: str, options: list[str]) -> str:
+    close = difflib.get_close_matches(name, options, n=1)
+    return f"; did you mean {close[0]!r}?" if close else f"; known: {', '.join(options)}"
+
+
+def config_to_dict(config: Config) -> dict[str, dict[str, Any]]:
+    """Nested ``{section: {key: value}}`` of a configuration, TOML key names."""
+    out: dict[str, dict[str, Any]] = {}
+    for section in SECTIONS:
+        obj = getattr(config, section)
+        out[section] = {toml_key(f): getattr(obj, f.name) for f in dataclasses.fields(obj)}
+    return out
+
+
+def config_from_dict(data: dict[str, Any], base: Config | None = None, source: str = "config") -> Config:
+    """Build a validated :class:`Config` from nested TOML data on top of ``base``.
+
+    Raises:
+        ConfigError: one line naming the source, key, value and allowed range.
+    """
+    base = base or Config()
+    sections: dict[str, Any] = {}
+    for section, values in data.items():
+        if section not in SECTIONS:
+            raise ConfigError(f"{source}: unknown section [{section}]{_did_you_mean(section, list(SECTIONS))}")
+        if not isinstance(values, dict):
+            raise ConfigError(f"{source}: [{section}] must be a table of keys")
+        cls = SECTIONS[section]
+        by_key = {toml_key(f): f for f in dataclasses.fields(cls)}
+        current = getattr(base, section)
+        kwargs = {f.name: getattr(current, f.name) for f in dataclasses.fields(cls)}
+        for key, value in values.items():
+            if key not in by_key:
+                raise ConfigError(f"{source}: unknown key {section}.{key}{_did_you_mean(key, list(by_key))}")
+            f = by_key[key]
+            if isinstance(f.default, float) and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
+            kwargs[f.name] = value
+        try:
+            sections[section] = cls(**kwargs)
+        except ConfigError as err:
+            raise ConfigError(f"{source}: {err}") from None
+    try:
+        return dataclasses.replace(base, **sections)
+    except ConfigError as err:
+        raise ConfigError(f"{source}: {err}") from None
+
+
+def _parse_value(text: str) -> Any:
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(config: Config, overrides: list[str], source: str = "--set") -> Config:
+    """Apply ``section.key=value`` strings (values parsed as TOML, else taken as strings)."""
+    data: dict[str, dict[str, Any]] = {}
+    for item in overrides:
+        if "=" not in item or "." not in item.split("=", 1)[0]:
+            raise ConfigError(f"{source}: {item!r} must look like section.key=value")
+        path, text = item.split("=", 1)
+        section, key = path.strip().split(".", 1)
+        data.setdefault(section, {})[key] = _parse_value(text.strip())
+    return config_from_dict(data, base=config, source=source)
+
+
+def load_preset(name: str) -> Config:
+    """A named preset (see ``electrovesicle presets``)."""
+    if name not in PRESETS:
+        raise ConfigError(f"unknown preset {name!r}{_did_you_mean(name, list(PRESETS))}")
+    return PRESETS[name]
+
+
+def load_config(spec: str | Path) -> Config:
+    """A preset name or a TOML file path. A file may name ``preset = "..."`` as its base."""
+    path = Path(spec)
+    if path.suffix != ".toml" and str(spec) in PRESETS:
+        return load_preset(str(spec))
+    if not path.is_file():
+        raise ConfigError(f"{spec}: neither a preset{_did_you_mean(str(spec), list(PRESETS))} nor a TOML file")
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError(f"{path}: not valid TOML ({err})") from None
+    base_name = data.pop("preset", None)
+    base = load_preset(base_name) if base_name else Config()
+    return config_from_dict(data, base=base, source=str(path))
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def dump_toml(config: Config) -> str:
+    """The resolved configuration as TOML text (every key, SI units)."""
+    lines: list[str] = []
+    for section, values in config_to_dict(config).items():
+        lines.append(f"[{section}]")
+        lines.extend(f"{key} = {_toml_value(value)}" for key, value in values.items())
+        lines.append("")
+    return "\n".join(lines)

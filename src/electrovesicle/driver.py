@@ -1,0 +1,159 @@
+"""The time loop: stepper + controller + observers, returning a :class:`Result`.
+
+Observers plug in with ``initialize(context)``, ``handle(context, snapshot) -> str | None``
+(a non-empty string asks the driver to stop, giving the reason) and ``finalize(context, result)``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from .controller import PaperController
+from .observables import Snapshot, observe
+from .parameters import Config, ConfigError
+from .problem import PhaseFieldProblem
+from .state_io import load_state_C
+from .stepper import BDFStepper, SolverState
+
+__all__ = ["Context", "Observer", "Result", "RunStats", "simulate"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class RunStats:
+    steps: int = 0
+    rejected_steps: int = 0
+    newton_iterations: int = 0
+    factorizations: int = 0
+    wall_time_s: float = 0.0
+
+
+@dataclass
+class Context:
+    """What observers may read: the problem, the current state and counters (SI time)."""
+
+    config: Config
+    problem: PhaseFieldProblem
+    state: SolverState
+    dt: float  # s, last accepted step (0 before the first)
+    stats: RunStats
+    history: list[dict[str, float]] = field(default_factory=list)
+
+
+@dataclass
+class Result:
+    """Everything a run produced, in memory (same content as the run folder)."""
+
+    config: Config
+    summary: dict[str, Any]
+    history: list[dict[str, float]]
+    contour: np.ndarray  # (n, 2) r, z in m
+    snapshot: Snapshot
+    stats: RunStats
+    converged: bool
+    status: str
+    state: SolverState
+    problem: PhaseFieldProblem
+    run_dir: str | None = None
+
+
+class Observer(Protocol):
+    def initialize(self, context: Context) -> None: ...
+    def handle(self, context: Context, snapshot: Snapshot) -> str | None: ...
+    def finalize(self, context: Context, result: Result) -> None: ...
+
+
+def _check_supported(config: Config) -> None:
+    if config.field.E0 != 0.0:
+        raise ConfigError(
+            f"field.E0 = {config.field.E0:g} V/m: the electric field is not implemented in this version; "
+            "allowed: 0 (presets cell-case2/cell-case3 need the electric-field work)"
+        )
+
+
+def _record(snapshot: Snapshot, t: float, dt: float, stats: RunStats, iterations: int) -> dict[str, float]:
+    return {"time_s": t, "dt_s": dt, **snapshot.values, "newton_iterations": float(iterations),
+            "rejected_steps": float(stats.rejected_steps)}
+
+
+def simulate(config: Config, observers: list[Any] | None = None) -> Result:
+    """Run the gradient flow from the configured initial state to equilibrium or t_end.
+
+    Args:
+        config: validated parameters (SI).
+        observers: objects with initialize/handle/finalize (see module docstring).
+
+    Returns:
+        The :class:`Result` with summary, history and final state.
+    """
+    _check_supported(config)
+    observers = list(observers or [])
+    start = time.perf_counter()
+    problem = PhaseFieldProblem(config)
+    tc, nd, tau = config.time, problem.nd, problem.scales.time
+    C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None
+    state = SolverState(0.0, problem.initial_state(C0))
+    stepper = BDFStepper(problem, tc.order, tc.newton_tol, tc.newton_max_iter, tc.shrink)
+    controller = PaperController(tc.rtol, tc.grow_below, tc.grow, tc.shrink, nd.dt_min, nd.dt_max)
+    stats = RunStats()
+    context = Context(config, problem, state, 0.0, stats)
+    snapshot = observe(problem, state.u)
+    context.history.append(_record(snapshot, 0.0, 0.0, stats, 0))
+    for obs in observers:
+        obs.initialize(context)
+    for obs in observers:
+        obs.handle(context, snapshot)
+    dt, status, converged = nd.dt0, "", False
+    while not status:
+        remaining = nd.t_end - state.t
+        if remaining <= 1e-12 * nd.t_end:
+            status = "reached t_end"
+            break
+        attempt = min(dt, remaining)
+        outcome = stepper.step(state, attempt)
+        stats.newton_iterations += outcome.newton_iterations
+        stats.factorizations += outcome.factorizations
+        decision = controller.decide(outcome.error, attempt, outcome.converged)
+        if not decision.accept:
+            stats.rejected_steps += 1
+            log.debug("rejected dt=%.3g s (error %.2e, %s)", attempt * tau, outcome.error, outcome.reason)
+            if decision.next_dt < nd.dt_min:
+                status = f"failed: step below dt_min after rejection ({outcome.reason or 'error too large'})"
+            dt = decision.next_dt
+            continue
+        assert outcome.state is not None
+        state = outcome.state
+        stats.steps += 1
+        dt = decision.next_dt
+        snapshot = observe(problem, state.u)
+        context.state, context.dt = state, attempt * tau
+        context.history.append(_record(snapshot, state.t * tau, attempt * tau, stats, outcome.newton_iterations))
+        for obs in observers:
+            reason = obs.handle(context, snapshot)
+            if reason:
+                status, converged = reason, True
+    stats.wall_time_s = time.perf_counter() - start
+    result = Result(
+        config=config,
+        summary={},
+        history=context.history,
+        contour=snapshot.contour,
+        snapshot=snapshot,
+        stats=stats,
+        converged=converged,
+        status=status,
+        state=state,
+        problem=problem,
+    )
+    from .summary import make_summary
+
+    result.summary = make_summary(result)
+    for obs in observers:
+        obs.finalize(context, result)
+    return result

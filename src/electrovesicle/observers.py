@@ -1,0 +1,79 @@
+"""Observers that plug into the driver: progress bar, steady-state stop, logging."""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from tqdm import tqdm
+
+from .observables import EV, Snapshot
+
+__all__ = ["LogObserver", "ProgressBar", "SteadyStateStop"]
+
+log = logging.getLogger("electrovesicle")
+
+
+class SteadyStateStop:
+    """Stop when |dF_bm/dt| / |F_bm| < tol (1/s) on ``patience`` consecutive accepted steps.
+
+    Args:
+        tol: relative energy change per unit time, 1/s (``time.equilibrium_tol``).
+        patience: consecutive steps that must satisfy it.
+    """
+
+    def __init__(self, tol: float, patience: int = 3) -> None:
+        self.tol = tol
+        self.patience = patience
+        self._count = 0
+
+    def initialize(self, context: Any) -> None:
+        self._count = 0
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        if len(context.history) < 2 or context.dt <= 0:
+            return None
+        new, old = context.history[-1]["bending_energy_J"], context.history[-2]["bending_energy_J"]
+        rate = abs(new - old) / (max(abs(new), 1e-300) * context.dt)
+        self._count = self._count + 1 if rate < self.tol else 0
+        return "equilibrium" if self._count >= self.patience else None
+
+    def finalize(self, context: Any, result: Any) -> None:
+        pass
+
+
+class ProgressBar:
+    """A tqdm bar over simulated time showing t, dt and F_bm."""
+
+    def __init__(self, disable: bool = False) -> None:
+        self.disable = disable
+        self._bar: Any = None
+
+    def initialize(self, context: Any) -> None:
+        self._bar = tqdm(total=context.config.time.t_end, unit="s", disable=self.disable, leave=True,
+                         bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}] {postfix}")
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        rec = context.history[-1]
+        self._bar.n = rec["time_s"]
+        self._bar.set_postfix_str(f"dt={rec['dt_s']:.3g} s F_bm={rec['bending_energy_J'] / EV:.4g} eV")
+        return None
+
+    def finalize(self, context: Any, result: Any) -> None:
+        self._bar.close()
+
+
+class LogObserver:
+    """Logs each accepted step at DEBUG and the outcome at INFO."""
+
+    def initialize(self, context: Any) -> None:
+        log.info("start: %d C-P dofs", context.problem.space.ndof)
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        rec = context.history[-1]
+        log.debug("t=%.4g s dt=%.3g s F_bm=%.6g eV", rec["time_s"], rec["dt_s"], rec["bending_energy_J"] / EV)
+        return None
+
+    def finalize(self, context: Any, result: Any) -> None:
+        s = result.stats
+        log.info("%s after %d steps (%d rejected) in %.1f s", result.status, s.steps, s.rejected_steps, s.wall_time_s)

@@ -1,0 +1,188 @@
+"""The discretized field-free problem: Q2 spaces for C and P, multipliers dp and gamma, residual.
+
+This module owns the mesh, the finite element spaces and the weak forms; it knows nothing of
+time-step control or output. Unknown vector u = (C, P, dp, gamma) in solver units.
+The time derivative enters through ``dC/dt = rate * C + history`` where the stepper sets the
+BDF coefficient ``rate`` (a Parameter) and the history GridFunction before each solve.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import ngsolve as ng
+import numpy as np
+
+from . import forms
+from .initial import sphere_distance, spheroid_axes, spheroid_distance, tanh_profile
+from .mesh import ELECTRODES_AND_WALL, BoxMesh
+from .parameters import Config
+from .scaling import Dimensionless, Scales
+
+__all__ = ["PhaseFieldProblem", "Functionals"]
+
+TWO_PI = 2.0 * math.pi
+QUADRATURE_BONUS = 2
+"""Extra quadrature order on top of NGSolve's estimate for the nonlinear integrands."""
+
+
+@dataclass(frozen=True)
+class Functionals:
+    """Integral observables of a state, SI units."""
+
+    bending_energy: float  # J, eq (19)
+    area: float  # m^2, eq (26) gradient form
+    volume: float  # m^3, eq (25)
+    osmotic_pressure: float  # Pa
+    surface_tension: float  # N/m
+
+
+class PhaseFieldProblem:
+    """Mesh, spaces, initial state and residual of the gradient flow with its constraints.
+
+    Args:
+        config: run parameters (SI).
+    """
+
+    def __init__(self, config: Config) -> None:
+        self.config = config
+        self.scales = Scales.from_config(config)
+        self.nd = Dimensionless.from_config(config, self.scales)
+        self.box = BoxMesh(self.nd.half_width, self.nd.half_height, self.nd.h)
+        self.mesh = self.box.build()
+        self.scalar_space = ng.H1(self.mesh, order=2, dirichlet=ELECTRODES_AND_WALL)
+        multiplier = ng.NumberSpace(self.mesh)
+        self.space = ng.FESpace([self.scalar_space, self.scalar_space, multiplier, multiplier])
+        self.solution = ng.GridFunction(self.space)
+        self.history = ng.GridFunction(self.scalar_space)
+        self.rate = ng.Parameter(0.0)
+        self.r = ng.x
+        self.dx = ng.dx(bonus_intorder=QUADRATURE_BONUS)
+        self.domain_measure = ng.Integrate(self.r, self.mesh)  # V_1 / (2 pi)
+        self.target_volume = 0.0  # V_0 / (2 pi), solver units
+        self.target_area = 0.0  # A_0 / (2 pi), solver units
+        self.n_scalar = self.scalar_space.ndof
+        self.n_vertices = self.mesh.nv
+
+    # ------------------------------------------------------------------ state layout
+    def split(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """Views (C, P, dp, gamma) of a solution vector."""
+        n = self.n_scalar
+        return u[:n], u[n : 2 * n], float(u[2 * n]), float(u[2 * n + 1])
+
+    def nodal_C(self, u: np.ndarray) -> np.ndarray:
+        """Vertex values of C (the first dofs of a Q2 H1 space are its vertex values)."""
+        return u[: self.n_vertices]
+
+    def set_solution(self, u: np.ndarray) -> None:
+        self.solution.vec.FV().NumPy()[:] = u
+
+    def get_solution(self) -> np.ndarray:
+        return np.array(self.solution.vec.FV().NumPy(), copy=True)
+
+    # ------------------------------------------------------------------ initial state
+    def initial_distance(self) -> ng.CoefficientFunction:
+        """Signed distance of the configured initial shape (solver units)."""
+        init, nd = self.config.initial, self.nd
+        if init.shape == "sphere":
+            return sphere_distance(nd.R0, nd.z0)
+        a, c = spheroid_axes(nd.R0, init.reduced_volume, prolate=init.shape == "prolate")
+        return spheroid_distance(a, c, nd.z0)
+
+    def initial_state(self, C_vector: np.ndarray | None = None) -> np.ndarray:
+        """u0 with C from eq (50) (or ``C_vector``), the consistent discrete P and zero multipliers."""
+        gC = self.solution.components[0]
+        if C_vector is None:
+            gC.Set(tanh_profile(self.initial_distance(), self.nd.b))
+            self._impose_outer_value(gC)
+        else:
+            gC.vec.FV().NumPy()[:] = C_vector
+        self.solution.components[1].vec[:] = 0.0
+        self.solution.components[1].vec.data = self.project_P(gC)
+        self.solution.components[2].vec[:] = 0.0
+        self.solution.components[3].vec[:] = 0.0
+        u = self.get_solution()
+        C_cf = self.solution.components[0]
+        self.target_volume = ng.Integrate(forms.volume_density(C_cf) * self.r, self.mesh)
+        self.target_area = ng.Integrate(forms.area_density(ng.grad(C_cf), self.nd.b) * self.r, self.mesh)
+        return u
+
+    def _impose_outer_value(self, gC: ng.GridFunction) -> None:
+        """Make the Dirichlet dofs of C exactly those of C = 1 (paper §5.1)."""
+        one = ng.GridFunction(self.scalar_space)
+        one.Set(1.0)
+        fixed = ~np.array(self.scalar_space.FreeDofs(), dtype=bool)
+        gC.vec.FV().NumPy()[fixed] = one.vec.FV().NumPy()[fixed]
+
+    def project_P(self, C: ng.GridFunction) -> ng.BaseVector:
+        """Discrete P of a given C: solve (P, q) = (gamma_3, q) - alpha_3 (grad C, grad q) (eq 32)."""
+        P, q = self.scalar_space.TnT()
+        mass = ng.BilinearForm(P * q * self.r * self.dx).Assemble()
+        b, c0 = self.nd.b, self.nd.c0
+        rhs = ng.LinearForm(
+            (forms.gamma3(C, 1.0, b, c0) * q - forms.alpha3(1.0, b) * ng.grad(C) * ng.grad(q)) * self.r * self.dx
+        ).Assemble()
+        out = rhs.vec.CreateVector()
+        out.data = mass.mat.Inverse(self.scalar_space.FreeDofs(), inverse="umfpack") * rhs.vec
+        return out
+
+    # ------------------------------------------------------------------ residual
+    def residual_form(self) -> ng.BilinearForm:
+        """Nonlinear residual R(u) of one implicit step; Newton uses its NGSolve linearization."""
+        nd, config = self.nd, self.config
+        C, P, dp, gam = self.space.TrialFunction()
+        v, q, lam, mu = self.space.TestFunction()
+        dC_dt = self.rate * C + self.history
+        r, dx = self.r, self.dx
+        a = ng.BilinearForm(self.space)
+        a += forms.phase_equation(dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0) * r * dx
+        a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
+        volume_excess = forms.volume_density(C) - self.target_volume / self.domain_measure  # L_1, eq (28)
+        mode = config.constraints.volume
+        if mode == "fixed":
+            a += volume_excess * lam * r * dx
+        elif mode == "penalty":
+            a += (-0.5 * dC_dt + 0.25 * nd.c1 * volume_excess) * lam * r * dx
+        else:
+            a += dp * lam * r / self.domain_measure * dx
+        if config.constraints.area == "fixed":
+            area_excess = forms.area_density(ng.grad(C), nd.b) - self.target_area / self.domain_measure  # L_2
+            a += area_excess * mu * r * dx
+        else:
+            a += gam * mu * r / self.domain_measure * dx
+        return a
+
+    # ------------------------------------------------------------------ observables
+    def functionals(self, u: np.ndarray) -> Functionals:
+        """Bending energy (eq 19), area (eq 26), volume (eq 25) and multipliers, SI units."""
+        self.set_solution(u)
+        C, P = self.solution.components[0], self.solution.components[1]
+        nd, s = self.nd, self.scales
+        weight = TWO_PI * self.r
+        energy = ng.Integrate(forms.bending_energy_density(P, 1.0, nd.b) * weight, self.mesh)
+        area = ng.Integrate(forms.area_density(ng.grad(C), nd.b) * weight, self.mesh)
+        volume = ng.Integrate(forms.volume_density(C) * weight, self.mesh)
+        _, _, dp, gam = self.split(u)
+        return Functionals(
+            bending_energy=energy * s.energy,
+            area=area * s.area,
+            volume=volume * s.volume,
+            osmotic_pressure=dp * s.pressure,
+            surface_tension=gam * s.tension,
+        )
+
+    def bulk_area(self, u: np.ndarray) -> float:
+        """Area from the bulk form of eq (26), m^2 (a check on the interface profile)."""
+        self.set_solution(u)
+        C = self.solution.components[0]
+        return ng.Integrate(forms.area_density_bulk(C, self.nd.b) * TWO_PI * self.r, self.mesh) * self.scales.area
+
+    def sample(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """C and |grad C| (1/um) at points (r, z) in um (flat arrays)."""
+        self.set_solution(u)
+        C = self.solution.components[0]
+        pts = self.mesh(r, z)
+        values = C(pts).ravel()
+        grads = ng.Norm(ng.grad(C))(pts).ravel()
+        return values, grads
