@@ -99,7 +99,7 @@ def simulate(config: Config, observers: list[Any] | None = None) -> Result:
     tc, nd, tau = config.time, problem.nd, problem.scales.time
     C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None
     state = SolverState(0.0, problem.initial_state(C0))
-    stepper = BDFStepper(problem, tc.order, tc.newton_tol, tc.newton_max_iter, tc.shrink)
+    stepper = BDFStepper(problem, tc.order, tc.newton_tol, tc.newton_max_iter, tc.shrink, tc.newton)
     controller = PaperController(tc.rtol, tc.grow_below, tc.grow, tc.shrink, nd.dt_min, nd.dt_max)
     stats = RunStats()
     context = Context(config, problem, state, 0.0, stats)

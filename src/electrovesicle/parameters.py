@@ -222,6 +222,13 @@ class TimeControl(_Section):
     grow_below: float = _p(5.0e-4, "-", "grow the step if the error is below this", lo=0)
     grow: float = _p(1.2, "-", "step growth factor", lo=1.0)
     shrink: float = _p(0.8, "-", "step reduction factor after a rejection", lo=0, hi=1.0)
+    newton: str = _p(
+        "chord",
+        "-",
+        "full: fresh Jacobian every Newton iteration (reference path); chord: one factorization per "
+        "solve, refreshed when convergence slows (same tolerance)",
+        choices=("chord", "full"),
+    )
     newton_tol: float = _p(1.0e-9, "-", "Newton stops when max |update| of C is below", lo=0)
     newton_max_iter: int = _p(12, "-", "Newton iterations before the step is rejected", lo=1, lo_open=False)
 

@@ -76,12 +76,24 @@ class BDFStepper:
         newton_tol: Newton stops when max |delta C| is below this.
         newton_max_iter: iterations before the solve counts as failed.
         shrink: the comparison step is ``shrink * dt`` (paper: 0.8).
+        newton: "full" (fresh Jacobian and factorization every iteration: the reference path) or
+            "chord" (one factorization per solve, refreshed when an iteration contracts by less than
+            ``CHORD_CONTRACTION``); both stop at the same tolerance.
     """
 
+    CHORD_CONTRACTION = 0.3
+
     def __init__(
-        self, problem: PhaseFieldProblem, order: int, newton_tol: float, newton_max_iter: int, shrink: float
+        self,
+        problem: PhaseFieldProblem,
+        order: int,
+        newton_tol: float,
+        newton_max_iter: int,
+        shrink: float,
+        newton: str = "full",
     ) -> None:
         self.problem = problem
+        self.newton = newton
         self.order = order
         self.newton_tol = newton_tol
         self.newton_max_iter = newton_max_iter
@@ -115,15 +127,19 @@ class BDFStepper:
         vec = p.solution.vec
         stats = NewtonStats()
         n = p.n_scalar
+        inverse = None
+        size = np.inf
         for _ in range(self.newton_max_iter):
             self.form.Apply(vec, self._residual)
             res = self._residual.FV().NumPy()
             if not np.all(np.isfinite(res)):
                 stats.reason = "non-finite residual"
                 return vec.FV().NumPy().copy(), stats
-            self.form.AssembleLinearization(vec)
-            inverse = self.form.mat.Inverse(self.freedofs, inverse="umfpack")
-            stats.factorizations += 1
+            slow = len(stats.history) >= 2 and stats.history[-1] > self.CHORD_CONTRACTION * stats.history[-2]
+            if inverse is None or self.newton == "full" or slow:
+                self.form.AssembleLinearization(vec)
+                inverse = self.form.mat.Inverse(self.freedofs, inverse="umfpack")
+                stats.factorizations += 1
             self._update.data = inverse * self._residual
             vec.data -= self._update
             stats.iterations += 1

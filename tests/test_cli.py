@@ -1,0 +1,80 @@
+"""Every CLI command end to end on a tiny mesh, reading the run folder back."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+
+import pytest
+
+from electrovesicle.cli import main
+from conftest import TINY
+
+SUMMARY_KEYS = (
+    "bending_energy_J flexoelectric_energy_J membrane_dielectric_energy_J electrolyte_dielectric_energy_J area_m2 "
+    "volume_m3 area_functional_m2 volume_functional_m3 reduced_volume osmotic_pressure_Pa surface_tension_N_per_m "
+    "aspect_ratio centroid_z_m ouyang_residual E0_V_per_m time steps rejected_steps newton_iterations wall_time_s "
+    "converged status version"
+).split()
+
+
+def _sets():
+    return [arg for item in TINY for arg in ("--set", item)]
+
+
+def test_run_writes_a_complete_folder(tmp_path):
+    out = tmp_path / "run"
+    assert main(["run", "cell-case1", *_sets(), "--out", str(out), "--no-progress"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert set(SUMMARY_KEYS) <= set(summary)
+    assert summary["steps"] >= 1 and summary["E0_V_per_m"] == 0.0
+    with open(out / "history.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) == summary["steps"] + 1
+    assert float(rows[-1]["time_s"]) == pytest.approx(summary["time"])
+    times = [float(r["time_s"]) for r in rows]
+    assert times == sorted(times)
+    for name in ("phase_field.png", "contours.png", "histories.png", "phase_field.gif"):
+        assert (out / "figures" / name).stat().st_size > 1000
+    assert (out / "fields" / "fields.pvd").is_file() and (out / "fields" / "state.h5").is_file()
+    assert json.loads((out / "status.json").read_text())["status"] == "finished"
+    assert "[geometry]" in (out / "config.toml").read_text()
+    # a second run into the same folder is refused and changes nothing
+    before = (out / "summary.json").read_text()
+    assert main(["run", "cell-case1", *_sets(), "--out", str(out), "--no-progress"]) == 2
+    assert (out / "summary.json").read_text() == before
+    # restart from the final state of this run
+    again = tmp_path / "again"
+    args = ["run", "cell-case1", *_sets(), "--set", "initial.shape=from", "--set", f"initial.from={out}"]
+    assert main([*args, "--out", str(again), "--no-progress"]) == 0
+    restarted = json.loads((again / "summary.json").read_text())
+    assert restarted["bending_energy_J"] <= summary["bending_energy_J"] * (1 + 1e-9)
+
+
+def test_field_presets_fail_clearly(tmp_path, capsys):
+    out = tmp_path / "case2"
+    assert main(["run", "cell-case2", "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert "field.E0" in err and "not implemented" in err and len(err.strip().splitlines()) == 1
+
+
+def test_presets_and_config_commands(capsys):
+    assert main(["presets"]) == 0
+    listed = capsys.readouterr().out
+    for name in ("cell", "vesicle", "cell-case1", "cell-case2", "cell-case3"):
+        assert name in listed
+    assert main(["config", "vesicle", "--set", "mesh.h=1e-6"]) == 0
+    text = capsys.readouterr().out
+    assert "R0 = 1.76e-05" in text and "h = 1e-06" in text
+
+
+def test_bad_input_exits_2_without_traceback(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "electrovesicle", "run", "cell", "--set", "mesh.h=-1", "--out", str(tmp_path / "x")],
+        capture_output=True, text=True,
+    )
+    assert proc.returncode == 2
+    assert "Traceback" not in proc.stderr and "mesh.h" in proc.stderr
+    assert not (tmp_path / "x").exists()

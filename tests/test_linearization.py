@@ -1,0 +1,58 @@
+"""NGSolve's automatic linearization and the derived gradient against finite differences."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from electrovesicle.config_io import apply_overrides
+from electrovesicle.problem import PhaseFieldProblem
+from electrovesicle.stepper import BDFStepper, SolverState, linearization_check
+
+
+def _free_direction(problem, rng):
+    free = np.array(problem.space.FreeDofs(), dtype=bool)
+    direction = rng.standard_normal(problem.space.ndof) * free
+    return direction
+
+
+@pytest.mark.parametrize("volume", ["penalty", "fixed", "free"])
+def test_jacobian_matches_finite_difference(tiny_config, volume):
+    config = apply_overrides(tiny_config, [f"constraints.volume={volume}"])
+    problem = PhaseFieldProblem(config)
+    u = problem.initial_state()
+    stepper = BDFStepper(problem, 2, 1e-9, 10, 0.8)
+    stepper._prepare(SolverState(0.0, u), 0.1)
+    rng = np.random.default_rng(1)
+    u = u + 1e-3 * _free_direction(problem, rng)
+    u[-2:] = [0.3, -0.2]  # nonzero multipliers
+    error = linearization_check(problem, stepper.form, u, _free_direction(problem, rng))
+    assert error < 1e-6
+
+
+def test_phase_equation_is_gradient_of_discrete_energy(tiny_config):
+    """The static C-row of the residual equals dF_h/dC of F_h = sqrt2/(3bk) int P_h(C)^2 (eq 19)."""
+    config = apply_overrides(tiny_config, ["constraints.volume=free", "constraints.area=free"])
+    problem = PhaseFieldProblem(config)
+    u0 = problem.initial_state()
+    n = problem.n_scalar
+    rng = np.random.default_rng(2)
+    free = np.array(problem.scalar_space.FreeDofs(), dtype=bool)
+    C0 = u0[:n] + 1e-2 * rng.standard_normal(n) * free
+    v = rng.standard_normal(n) * free
+
+    def energy(C):
+        u = problem.initial_state(C)
+        return problem.functionals(u).bending_energy / problem.scales.energy / (2 * np.pi)
+
+    u = problem.initial_state(C0)
+    stepper = BDFStepper(problem, 1, 1e-9, 10, 0.8)
+    problem.rate.Set(0.0)
+    problem.history.vec[:] = 0.0
+    residual = problem.solution.vec.CreateVector()
+    problem.set_solution(u)
+    stepper.form.Apply(problem.solution.vec, residual)
+    gradient = float(np.dot(residual.FV().NumPy()[:n], v))
+    eps = 1e-5
+    fd = (energy(C0 + eps * v) - energy(C0 - eps * v)) / (2 * eps)
+    assert gradient == pytest.approx(fd, rel=1e-6)
