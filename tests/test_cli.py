@@ -38,7 +38,8 @@ def test_run_writes_a_complete_folder(tmp_path):
     assert times == sorted(times)
     for name in ("phase_field.png", "contours.png", "histories.png", "phase_field.gif"):
         assert (out / "figures" / name).stat().st_size > 1000
-    assert (out / "fields" / "fields.pvd").is_file() and (out / "fields" / "state.h5").is_file()
+    for name in ("fields.pvd", "state.h5", "contours.h5"):
+        assert (out / "fields" / name).is_file()
     assert json.loads((out / "status.json").read_text())["status"] == "finished"
     assert "[geometry]" in (out / "config.toml").read_text()
     # a second run into the same folder is refused and changes nothing

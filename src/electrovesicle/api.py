@@ -4,13 +4,32 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .config_io import load_config
+from .checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint
+from .config_io import config_to_dict, load_config
 from .driver import Result, simulate
 from .observers import LogObserver, ProgressBar, SteadyStateStop
 from .output import RunFolder, prepare_run_dir
-from .parameters import Config
+from .parameters import Config, ConfigError
 
 __all__ = ["run"]
+
+
+def _differing_keys(old: Config, new: Config) -> list[str]:
+    a, b = config_to_dict(old), config_to_dict(new)
+    return [
+        f"{section}.{key} ({a[section][key]!r} -> {b[section][key]!r})"
+        for section in a
+        for key in a[section]
+        if a[section][key] != b[section][key]
+    ]
+
+
+def _check_resumable(out: Path, config: Config) -> None:
+    if not (out / CHECKPOINT_FILE).is_file() or not (out / "config.toml").is_file():
+        raise ConfigError(f"--resume {out}: no checkpoint there (not a run folder, or not resumable)")
+    differing = _differing_keys(load_config(out / "config.toml"), config)
+    if differing:
+        raise ConfigError(f"--resume {out}: the config differs from the folder's config.toml in " + ", ".join(differing))
 
 
 def run(
@@ -18,6 +37,7 @@ def run(
     out: str | Path | None = None,
     progress: bool = False,
     overwrite: bool = False,
+    resume: bool = False,
 ) -> Result:
     """Simulate one configuration to equilibrium (or t_end).
 
@@ -25,18 +45,31 @@ def run(
         config: a :class:`Config`, a preset name or a TOML path.
         out: run folder to write (nothing is written if None).
         progress: show a progress bar.
-        overwrite: allow a non-empty ``out``.
+        overwrite: empty a non-empty ``out`` first (otherwise a non-empty folder is an error).
+        resume: continue the run in ``out`` from its last checkpoint (same config required).
 
     Returns:
         The :class:`Result` (summary, history, final contour and state, stats).
+
+    Raises:
+        ConfigError: bad input, a non-empty ``out`` without ``overwrite``/``resume``, or a resume whose
+            config differs (the message names the differing keys). Nothing is written then.
     """
     cfg = load_config(config) if isinstance(config, str | Path) else config
     observers: list[object] = [SteadyStateStop(cfg.time.equilibrium_tol), LogObserver()]
     if progress:
         observers.append(ProgressBar())
+    checkpoint = None
     if out is not None:
-        prepare_run_dir(Path(out), overwrite=overwrite)
-        observers.append(RunFolder(Path(out), cfg.output.every))
-    result = simulate(cfg, observers)
+        out = Path(out)
+        if resume:
+            _check_resumable(out, cfg)
+            checkpoint = load_checkpoint(out / CHECKPOINT_FILE)
+        else:
+            prepare_run_dir(out, overwrite=overwrite)
+        observers += [RunFolder(out, cfg.output.every), Checkpointer(out, cfg.output.checkpoint_every)]
+    elif resume:
+        raise ConfigError("--resume needs --out DIR")
+    result = simulate(cfg, observers, resume=checkpoint)
     result.run_dir = None if out is None else str(out)
     return result

@@ -18,15 +18,23 @@ EXIT_BAD_INPUT = 2
 EXIT_FAILED_RUN = 3
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit 2, no usage dump)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(EXIT_BAD_INPUT, f"electrovesicle: error: {message}\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="electrovesicle", description="Phase-field vesicles in electric fields.")
+    parser = _Parser(prog="electrovesicle", description="Phase-field vesicles in electric fields.")
     parser.add_argument("-v", "--verbose", action="count", default=0, help="more logging (-vv for every step)")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     run = sub.add_parser("run", help="simulate a preset or a TOML file to equilibrium")
     run.add_argument("config", help="preset name or FILE.toml")
     run.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
     run.add_argument("--out", default=None, help="run folder (default runs/<config name>)")
-    run.add_argument("--overwrite", action="store_true", help="allow a non-empty --out folder")
+    run.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
+    run.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
     sub.add_parser("presets", help="list the presets")
     cfg = sub.add_parser("config", help="print the resolved TOML of a preset or file")
@@ -40,7 +48,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     config = apply_overrides(load_config(args.config), args.overrides)
     out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
-    result = run(config, out=out, progress=not args.no_progress, overwrite=args.overwrite)
+    if args.resume and args.overwrite:
+        raise ConfigError("--resume and --overwrite exclude each other")
+    result = run(config, out=out, progress=not args.no_progress, overwrite=args.overwrite, resume=args.resume)
     print(json.dumps({k: result.summary[k] for k in ("status", "steps", "time", "bending_energy_J")}))
     print(f"run folder: {out}")
     return 0 if not result.status.startswith("failed") else EXIT_FAILED_RUN

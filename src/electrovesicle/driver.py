@@ -9,7 +9,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -19,6 +19,9 @@ from .parameters import Config, ConfigError
 from .problem import PhaseFieldProblem
 from .state_io import load_state_C
 from .stepper import BDFStepper, SolverState
+
+if TYPE_CHECKING:
+    from .checkpoint import Checkpoint
 
 __all__ = ["Context", "Observer", "Result", "RunStats", "simulate"]
 
@@ -44,6 +47,9 @@ class Context:
     dt: float  # s, last accepted step (0 before the first)
     stats: RunStats
     history: list[dict[str, float]] = field(default_factory=list)
+    next_dt: float = 0.0  # solver units: the controller's next step
+    resumed: bool = False  # True when the run continues from a checkpoint
+    status: str = ""  # set as soon as an observer asks to stop
 
 
 @dataclass
@@ -82,12 +88,13 @@ def _record(snapshot: Snapshot, t: float, dt: float, stats: RunStats, iterations
             "rejected_steps": float(stats.rejected_steps)}
 
 
-def simulate(config: Config, observers: list[Any] | None = None) -> Result:
+def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpoint | None = None) -> Result:
     """Run the gradient flow from the configured initial state to equilibrium or t_end.
 
     Args:
         config: validated parameters (SI).
         observers: objects with initialize/handle/finalize (see module docstring).
+        resume: continue from this checkpoint instead of the initial state.
 
     Returns:
         The :class:`Result` with summary, history and final state.
@@ -97,48 +104,65 @@ def simulate(config: Config, observers: list[Any] | None = None) -> Result:
     start = time.perf_counter()
     problem = PhaseFieldProblem(config)
     tc, nd, tau = config.time, problem.nd, problem.scales.time
-    C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None
-    state = SolverState(0.0, problem.initial_state(C0))
+    if resume is None:
+        C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None
+        state = SolverState(0.0, problem.initial_state(C0))
+        stats, dt = RunStats(), nd.dt0
+        context = Context(config, problem, state, 0.0, stats, next_dt=dt)
+        snapshot = observe(problem, state.u)
+        context.history.append(_record(snapshot, 0.0, 0.0, stats, 0))
+    else:
+        problem.target_volume, problem.target_area = resume.target_volume, resume.target_area
+        state, stats, dt = resume.state, resume.stats, resume.next_dt
+        context = Context(config, problem, state, resume.history[-1]["dt_s"], stats, list(resume.history),
+                          next_dt=dt, resumed=True)
+        snapshot = observe(problem, state.u)
+    wall_before = stats.wall_time_s
     stepper = BDFStepper(problem, tc.order, tc.newton_tol, tc.newton_max_iter, tc.shrink, tc.newton)
     controller = PaperController(tc.rtol, tc.grow_below, tc.grow, tc.shrink, nd.dt_min, nd.dt_max)
-    stats = RunStats()
-    context = Context(config, problem, state, 0.0, stats)
-    snapshot = observe(problem, state.u)
-    context.history.append(_record(snapshot, 0.0, 0.0, stats, 0))
     for obs in observers:
         obs.initialize(context)
-    for obs in observers:
-        obs.handle(context, snapshot)
-    dt, status, converged = nd.dt0, "", False
-    while not status:
-        remaining = nd.t_end - state.t
-        if remaining <= 1e-12 * nd.t_end:
-            status = "reached t_end"
-            break
-        attempt = min(dt, remaining)
-        outcome = stepper.step(state, attempt)
-        stats.newton_iterations += outcome.newton_iterations
-        stats.factorizations += outcome.factorizations
-        decision = controller.decide(outcome.error, attempt, outcome.converged)
-        if not decision.accept:
-            stats.rejected_steps += 1
-            log.debug("rejected dt=%.3g s (error %.2e, %s)", attempt * tau, outcome.error, outcome.reason)
-            if decision.next_dt < nd.dt_min:
-                status = f"failed: step below dt_min after rejection ({outcome.reason or 'error too large'})"
-            dt = decision.next_dt
-            continue
-        assert outcome.state is not None
-        state = outcome.state
-        stats.steps += 1
-        dt = decision.next_dt
-        snapshot = observe(problem, state.u)
-        context.state, context.dt = state, attempt * tau
-        context.history.append(_record(snapshot, state.t * tau, attempt * tau, stats, outcome.newton_iterations))
+    status, converged = "", False
+    if resume is None:
         for obs in observers:
-            reason = obs.handle(context, snapshot)
-            if reason:
-                status, converged = reason, True
-    stats.wall_time_s = time.perf_counter() - start
+            obs.handle(context, snapshot)
+    elif resume.status and not resume.status.startswith("failed"):
+        status, converged = resume.status, resume.status == "equilibrium"
+    try:
+        while not status:
+            remaining = nd.t_end - state.t
+            if remaining <= 1e-12 * nd.t_end:
+                status = "reached t_end"
+                break
+            attempt = min(dt, remaining)
+            outcome = stepper.step(state, attempt)
+            stats.newton_iterations += outcome.newton_iterations
+            stats.factorizations += outcome.factorizations
+            decision = controller.decide(outcome.error, attempt, outcome.converged)
+            if not decision.accept:
+                stats.rejected_steps += 1
+                log.debug("rejected dt=%.3g s (error %.2e, %s)", attempt * tau, outcome.error, outcome.reason)
+                if decision.next_dt < nd.dt_min:
+                    status = f"failed: step below dt_min after rejection ({outcome.reason or 'error too large'})"
+                dt = decision.next_dt
+                continue
+            assert outcome.state is not None
+            state = outcome.state
+            stats.steps += 1
+            dt = decision.next_dt
+            snapshot = observe(problem, state.u)
+            context.state, context.dt, context.next_dt = state, attempt * tau, dt
+            stats.wall_time_s = wall_before + time.perf_counter() - start
+            record = _record(snapshot, state.t * tau, attempt * tau, stats, outcome.newton_iterations)
+            context.history.append(record)
+            for obs in observers:
+                reason = obs.handle(context, snapshot)
+                if reason and not status:
+                    status, converged = reason, True
+                    context.status = status
+    except KeyboardInterrupt:
+        status = "failed: interrupted"
+    stats.wall_time_s = wall_before + time.perf_counter() - start
     result = Result(
         config=config,
         summary={},

@@ -17,6 +17,8 @@ log = logging.getLogger("electrovesicle")
 class SteadyStateStop:
     """Stop when |dF_bm/dt| / |F_bm| < tol (1/s) on ``patience`` consecutive accepted steps.
 
+    Stateless: it reads the history, so a resumed run decides exactly as an uninterrupted one.
+
     Args:
         tol: relative energy change per unit time, 1/s (``time.equilibrium_tol``).
         patience: consecutive steps that must satisfy it.
@@ -25,18 +27,20 @@ class SteadyStateStop:
     def __init__(self, tol: float, patience: int = 3) -> None:
         self.tol = tol
         self.patience = patience
-        self._count = 0
 
     def initialize(self, context: Any) -> None:
-        self._count = 0
+        pass
+
+    def _quiet(self, old: dict[str, float], new: dict[str, float]) -> bool:
+        e_new, e_old = new["bending_energy_J"], old["bending_energy_J"]
+        return abs(e_new - e_old) < self.tol * max(abs(e_new), 1e-300) * new["dt_s"]
 
     def handle(self, context: Any, snapshot: Snapshot) -> str | None:
-        if len(context.history) < 2 or context.dt <= 0:
+        rows = context.history[-(self.patience + 1) :]
+        if len(rows) < self.patience + 1:
             return None
-        new, old = context.history[-1]["bending_energy_J"], context.history[-2]["bending_energy_J"]
-        rate = abs(new - old) / (max(abs(new), 1e-300) * context.dt)
-        self._count = self._count + 1 if rate < self.tol else 0
-        return "equilibrium" if self._count >= self.patience else None
+        quiet = all(self._quiet(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True))
+        return "equilibrium" if quiet else None
 
     def finalize(self, context: Any, result: Any) -> None:
         pass

@@ -1,8 +1,9 @@
 """The self-describing run folder, written as the run goes (an observer).
 
 Layout: ``config.toml`` (resolved), ``status.json``, ``history.csv`` (one row per accepted step,
-SI columns, flushed every row), ``fields/`` (VTK series of C and P for ParaView, and the final
-state in HDF5), ``figures/`` (PNG and GIF), ``summary.json`` (written atomically at the end).
+SI columns, flushed every row), ``fields/`` (VTK series of C and P for ParaView, the C = 0
+contours in ``contours.h5`` and the final state in HDF5), ``figures/`` (PNG and GIF),
+``summary.json`` (written atomically at the end).
 """
 
 from __future__ import annotations
@@ -10,9 +11,11 @@ from __future__ import annotations
 import csv
 import json
 import os
+import shutil
 from pathlib import Path
 from typing import Any
 
+import h5py
 import matplotlib.pyplot as plt
 import ngsolve as ng
 import numpy as np
@@ -23,7 +26,7 @@ from .observables import Snapshot
 from .parameters import ConfigError
 from .state_io import STATE_FILE, save_state
 
-__all__ = ["RunFolder", "prepare_run_dir", "write_json_atomic"]
+__all__ = ["RunFolder", "atomic_write_text", "prepare_run_dir", "write_json_atomic"]
 
 MAX_GIF_FRAMES = 60
 CONTOURS_SHOWN = 8
@@ -31,20 +34,28 @@ CONTOURS_SHOWN = 8
 
 def write_json_atomic(path: Path, data: dict[str, Any]) -> None:
     """Write JSON through a temporary file in the same folder, fsync, rename."""
+    atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False))
+
+
+def atomic_write_text(path: Path, text: str) -> None:
+    """Write text through a temporary file in the same folder, fsync, rename."""
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "w") as f:
-        json.dump(data, f, indent=2, allow_nan=False)
+        f.write(text)
         f.flush()
         os.fsync(f.fileno())
     os.replace(tmp, path)
 
 
 def prepare_run_dir(path: Path, overwrite: bool = False) -> None:
-    """Refuse a non-empty folder unless ``overwrite``; create it otherwise."""
+    """Refuse a non-empty folder unless ``overwrite`` (then empty it); create it otherwise."""
     if path.exists() and not path.is_dir():
         raise ConfigError(f"--out {path}: exists and is not a folder")
-    if path.is_dir() and any(path.iterdir()) and not overwrite:
-        raise ConfigError(f"--out {path}: folder is not empty; choose another or pass --overwrite")
+    if path.is_dir() and any(path.iterdir()):
+        if not overwrite:
+            raise ConfigError(f"--out {path}: folder is not empty; choose another, pass --resume or --overwrite")
+        for child in path.iterdir():
+            shutil.rmtree(child) if child.is_dir() else child.unlink()
     path.mkdir(parents=True, exist_ok=True)
 
 
@@ -64,38 +75,86 @@ class RunFolder:
         self._vtk: Any = None
         self._frames: list[tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
         self._contours: list[tuple[float, np.ndarray]] = []
-        self._count = 0
 
     def initialize(self, context: Any) -> None:
         (self.path / "fields").mkdir(parents=True, exist_ok=True)
         (self.path / "figures").mkdir(exist_ok=True)
-        (self.path / "config.toml").write_text(dump_toml(context.config))
+        series = "fields"
+        if context.resumed:
+            self._reload_outputs()
+            series = f"fields_resumed_at_step{context.stats.steps:06d}"
+        else:
+            atomic_write_text(self.path / "config.toml", dump_toml(context.config))
         write_json_atomic(self.path / "status.json", {"status": "running", "version": __version__})
-        self._csv = open(self.path / "history.csv", "w", newline="")
-        self._writer = csv.DictWriter(self._csv, fieldnames=list(context.history[0].keys()))
-        self._writer.writeheader()
+        self._open_history(context.history if context.resumed else [])
         problem = context.problem
         C, P = problem.solution.components[0], problem.solution.components[1]
         self._vtk = ng.VTKOutput(
-            ma=problem.mesh, coefs=[C, P], names=["C", "P"], filename=str(self.path / "fields" / "fields"),
+            ma=problem.mesh, coefs=[C, P], names=["C", "P"], filename=str(self.path / "fields" / series),
             subdivision=1,
         )
 
+    def _open_history(self, rows: list[dict[str, float]]) -> None:
+        """(Re)write history.csv with ``rows`` atomically, then keep it open for appending."""
+        path = self.path / "history.csv"
+        if rows:
+            tmp = path.with_name(path.name + ".tmp")
+            with open(tmp, "w", newline="") as f:
+                writer = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+                writer.writeheader()
+                writer.writerows(rows)
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, path)
+        self._csv = open(path, "a" if rows else "w", newline="")
+        self._writer = None
+
+    def _reload_outputs(self) -> None:
+        """Contours and animation frames written before an interruption (a torn file is set aside)."""
+        path = self.path / "fields" / "contours.h5"
+        if not path.is_file():
+            return
+        try:
+            with h5py.File(path, "r") as f:
+                r, z = np.array(f["grid_r"]), np.array(f["grid_z"])
+                for name in sorted(k for k in f if k.isdigit()):
+                    g = f[name]
+                    t = float(g.attrs["time_s"])
+                    self._contours.append((t, np.array(g["contour"])))
+                    if "C" in g:
+                        self._frames.append((t, r, z, np.array(g["C"], dtype=float), np.array(g["contour"])))
+        except (OSError, KeyError):
+            os.replace(path, path.with_name("contours.h5.unreadable"))
+            self._contours, self._frames = [], []
+
     def handle(self, context: Any, snapshot: Snapshot) -> str | None:
         rec = context.history[-1]
+        if self._writer is None:
+            self._writer = csv.DictWriter(self._csv, fieldnames=list(rec.keys()))
+            if self._csv.tell() == 0:
+                self._writer.writeheader()
         self._writer.writerow(rec)
         self._csv.flush()
-        if self._count % self.every == 0:
+        if context.stats.steps % self.every == 0:
             self._write_fields(context, snapshot)
-        self._count += 1
         return None
 
     def _write_fields(self, context: Any, snapshot: Snapshot) -> None:
         t = context.history[-1]["time_s"]
         context.problem.set_solution(context.state.u)
         self._vtk.Do(time=t)
+        keep_frame = len(self._frames) < MAX_GIF_FRAMES
+        with h5py.File(self.path / "fields" / "contours.h5", "a") as f:
+            if "grid_r" not in f:
+                f["grid_r"], f["grid_z"] = snapshot.grid_r, snapshot.grid_z
+            g = f.create_group(f"{len(self._contours):06d}")
+            g.attrs["time_s"] = t
+            g["contour"] = snapshot.contour
+            g["contour"].attrs["columns"] = "r (m), z (m)"
+            if keep_frame:
+                g["C"] = snapshot.C_grid.astype(np.float32)
         self._contours.append((t, snapshot.contour))
-        if len(self._frames) < MAX_GIF_FRAMES:
+        if keep_frame:
             self._frames.append((t, snapshot.grid_r, snapshot.grid_z, snapshot.C_grid, snapshot.contour))
 
     def finalize(self, context: Any, result: Any) -> None:

@@ -239,6 +239,9 @@ class Output(_Section):
 
     SECTION = "output"
     every: int = _p(10, "-", "write fields and a GIF frame every N accepted steps", lo=1, lo_open=False)
+    checkpoint_every: int = _p(
+        10, "-", "write a resumable checkpoint every N accepted steps", lo=1, lo_open=False
+    )
 
 
 SECTIONS: dict[str, type] = {

@@ -1,0 +1,49 @@
+"""Benchmark: cell-case1 from the initial sphere to equilibrium on the paper mesh (40 x 80 Q2).
+
+Prints wall time, steps, rejections, Newton iterations, factorizations and peak memory for each
+Newton mode requested, side by side, and the differences of the equilibrium observables against the
+first mode (the reference). Run: ``python benchmarks/case1.py [--newton full chord] [--set k=v ...]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import sys
+
+import electrovesicle as ev
+from electrovesicle.config_io import apply_overrides
+
+COMPARED = ("bending_energy_J", "area_functional_m2", "volume_functional_m3", "osmotic_pressure_Pa",
+            "surface_tension_N_per_m", "aspect_ratio")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--newton", nargs="+", default=["chord"], choices=["full", "chord"])
+    parser.add_argument("--set", dest="overrides", action="append", default=[])
+    args = parser.parse_args()
+    rows = []
+    for mode in args.newton:
+        config = apply_overrides(ev.load_preset("cell-case1"), [*args.overrides, f"time.newton={mode}"])
+        result = ev.run(config)
+        s = result.stats
+        rows.append((mode, result))
+        print(json.dumps({
+            "newton": mode, "wall_time_s": round(s.wall_time_s, 2), "steps": s.steps, "rejected": s.rejected_steps,
+            "newton_iterations": s.newton_iterations, "factorizations": s.factorizations,
+            "status": result.status, "t_end_s": result.summary["time"],
+            "peak_rss_MB_so_far": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
+            "F_bm_eV": result.summary["bending_energy_J"] / 1.602176634e-19,
+        }), flush=True)
+    reference = rows[0][1].summary
+    for mode, result in rows[1:]:
+        diffs = {k: abs(result.summary[k] - reference[k]) / max(abs(reference[k]), 1e-300) for k in COMPARED}
+        ratio = rows[0][1].stats.wall_time_s / result.stats.wall_time_s
+        print(json.dumps({"compare": f"{rows[0][0]} vs {mode}", "speed_up": round(ratio, 2), "relative_diff": diffs}))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

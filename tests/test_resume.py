@@ -1,0 +1,101 @@
+"""Checkpoints and resume: SIGKILL at random points, resume, compare with an uninterrupted run."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import TINY
+
+ARGS = [arg for item in [*TINY, "output.checkpoint_every=3"] for arg in ("--set", item)]
+EXCLUDED = {"wall_time_s"}  # the only summary number that depends on the interruption
+
+
+def _cli(*args: str) -> list[str]:
+    return [sys.executable, "-m", "electrovesicle", "run", "cell-case1", *ARGS, "--no-progress", *args]
+
+
+def _summary(path: Path) -> dict:
+    return json.loads((path / "summary.json").read_text())
+
+
+def _history(path: Path) -> list[dict]:
+    with open(path / "history.csv") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref") / "run"
+    subprocess.run(_cli("--out", str(out)), check=True, capture_output=True)
+    return out
+
+
+def _assert_same_run(out: Path, reference: Path) -> None:
+    ref, got = _summary(reference), _summary(out)
+    assert set(ref) == set(got)
+    for key, value in ref.items():
+        if key in EXCLUDED:
+            continue
+        if isinstance(value, float) and not isinstance(value, bool):
+            assert math.isclose(got[key], value, rel_tol=1e-8, abs_tol=1e-300), key
+        else:
+            assert got[key] == value, key
+    rows, ref_rows = _history(out), _history(reference)
+    assert [r["time_s"] for r in rows] == [r["time_s"] for r in ref_rows]  # no gaps, no duplicates
+    np.testing.assert_allclose(
+        [float(r["bending_energy_J"]) for r in rows], [float(r["bending_energy_J"]) for r in ref_rows], rtol=1e-8
+    )
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(6))
+def test_sigkill_then_resume_matches_uninterrupted(tmp_path, reference, seed):
+    rng = np.random.default_rng(seed)
+    out = tmp_path / "run"
+    proc = subprocess.Popen(_cli("--out", str(out)), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 60
+    # kill once a random number of history rows exist (or at start-up, seed 0)
+    target = int(rng.integers(0, 20))
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (out / "history.csv").is_file() and len((out / "history.csv").read_text().splitlines()) > target:
+            break
+        time.sleep(0.05)
+    time.sleep(float(rng.uniform(0, 0.3)))
+    if proc.poll() is None:
+        os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    status = json.loads((out / "status.json").read_text())["status"] if (out / "status.json").is_file() else None
+    assert status in (None, "running", "finished")
+    print(f"seed {seed}: killed with status {status!r} after target {target} rows")
+    result = subprocess.run(_cli("--out", str(out), "--resume"), capture_output=True, text=True)
+    if status is None and not (out / "checkpoint.h5").is_file():
+        # killed before the first checkpoint: the folder says so and resume refuses clearly
+        assert result.returncode == 2 and "no checkpoint" in result.stderr
+        return
+    assert result.returncode == 0, result.stderr
+    _assert_same_run(out, reference)
+
+
+def test_resume_with_other_config_names_the_keys(tmp_path, reference):
+    result = subprocess.run(_cli("--out", str(reference), "--resume", "--set", "membrane.k=2e-19"),
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and "membrane.k" in result.stderr and "Traceback" not in result.stderr
+
+
+def test_resume_of_finished_run_changes_nothing(tmp_path, reference):
+    before = _summary(reference)
+    result = subprocess.run(_cli("--out", str(reference), "--resume"), capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    after = _summary(reference)
+    assert {k: v for k, v in after.items() if k not in EXCLUDED} == {k: v for k, v in before.items() if k not in EXCLUDED}
