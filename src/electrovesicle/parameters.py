@@ -282,11 +282,11 @@ class Config:
         reach = g.R0 + abs(self.initial.z0) + 4.0 * b
         if g.R0 + 4.0 * b > g.W / 2 or reach > g.L / 2:
             raise ConfigError(
-                f"geometry.R0 = {g.R0:g} m plus the interface (4 b) and |initial.z0| must fit in the box "
-                f"r < W/2 = {g.W / 2:g} m, |z| < L/2 = {g.L / 2:g} m"
+                f"geometry.R0 = {g.R0:g} m plus 4 phase_field.b and |initial.z0| must fit in the box: "
+                f"allowed R0 + 4 b <= geometry.W/2 = {g.W / 2:g} m and R0 + 4 b + |z0| <= geometry.L/2 = {g.L / 2:g} m"
             )
         if h > g.W / 4 or h > g.L / 4:
-            raise ConfigError(f"mesh.h = {h:g} m must be at most a quarter of W and L")
+            raise ConfigError(f"mesh.h = {h:g} m must be at most a quarter of geometry.W and geometry.L")
         t = self.time
         if not t.dt_min <= t.dt0 <= t.dt_max:
             raise ConfigError(

@@ -156,16 +156,24 @@ class BDFStepper:
             stats.reason = f"Newton did not converge in {self.newton_max_iter} iterations (last |dC| {size:.2e})"
         return vec.FV().NumPy().copy(), stats
 
+    def _guarded_solve(self, state: SolverState, dt: float) -> tuple[np.ndarray | None, NewtonStats]:
+        """:meth:`solve`, with a failure of the linear algebra reported as a failed solve."""
+        try:
+            return self.solve(state, dt)
+        except (RuntimeError, ArithmeticError, np.linalg.LinAlgError) as err:
+            log.warning("solve failed at dt=%.3g: %s", dt, err)
+            return None, NewtonStats(reason=f"solver error: {err}")
+
     def step(self, state: SolverState, dt: float) -> StepOutcome:
         """Advance by dt; error = max |C(dt) - C(shrink dt)| / max |C(dt)| over the vertices."""
-        u_full, full = self.solve(state, dt)
+        u_full, full = self._guarded_solve(state, dt)
         iterations, factorizations = full.iterations, full.factorizations
-        if not full.converged:
+        if not full.converged or u_full is None:
             return StepOutcome(None, np.inf, False, iterations, factorizations, full.reason)
-        u_short, short = self.solve(state, self.shrink * dt)
+        u_short, short = self._guarded_solve(state, self.shrink * dt)
         iterations += short.iterations
         factorizations += short.factorizations
-        if not short.converged:
+        if not short.converged or u_short is None:
             return StepOutcome(None, np.inf, False, iterations, factorizations, short.reason)
         C_full, C_short = self.problem.nodal_C(u_full), self.problem.nodal_C(u_short)
         error = float(np.max(np.abs(C_full - C_short)) / max(np.max(np.abs(C_full)), 1e-300))

@@ -1,0 +1,47 @@
+"""Slow: Case I (cell-case1) to equilibrium on three meshes; Ou-Yang relation (REFERENCES.md §1)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from electrovesicle import load_preset, run
+from electrovesicle.config_io import apply_overrides
+
+pytestmark = pytest.mark.slow
+
+MESHES = {"coarse": 1.0e-6, "default": 0.75e-6, "fine": 0.5e-6}
+
+
+@pytest.fixture(scope="module")
+def case1_runs():
+    return {name: run(apply_overrides(load_preset("cell-case1"), [f"mesh.h={h}"])) for name, h in MESHES.items()}
+
+
+def test_all_meshes_reach_equilibrium(case1_runs):
+    for name, result in case1_runs.items():
+        assert result.status == "equilibrium", name
+
+
+def test_bending_energy_agrees_within_one_percent(case1_runs):
+    energies = [r.summary["bending_energy_J"] for r in case1_runs.values()]
+    assert max(energies) / min(energies) - 1 <= 0.01
+
+
+def test_ouyang_relation_on_the_fine_mesh(case1_runs):
+    """dp R^2 + 2 gamma R - k c0 (2 - c0 R) = 0 within 5 % of its largest term at the fine mesh's equilibrium.
+
+    On the paper mesh the vesicle deforms slightly (aspect ratio ~1.08) and the sphere relation is only
+    approximate there; docs/validation.md reports that number too.
+    """
+    summary = case1_runs["fine"].summary
+    assert summary["aspect_ratio"] == pytest.approx(1.0, abs=0.01)
+    assert summary["ouyang_residual"] <= 0.05
+
+
+def test_equilibrium_area_and_volume_are_the_initial_ones(case1_runs):
+    for result in case1_runs.values():
+        first, last = result.history[0], result.history[-1]
+        assert math.isclose(last["area_functional_m2"], first["area_functional_m2"], rel_tol=1e-4)
+        assert math.isclose(last["volume_functional_m3"], first["volume_functional_m3"], rel_tol=1e-6)
