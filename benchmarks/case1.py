@@ -15,8 +15,14 @@ import sys
 import electrovesicle as ev
 from electrovesicle.config_io import apply_overrides
 
-COMPARED = ("bending_energy_J", "area_functional_m2", "volume_functional_m3", "osmotic_pressure_Pa",
-            "surface_tension_N_per_m", "aspect_ratio")
+COMPARED = (
+    "bending_energy_J",
+    "area_functional_m2",
+    "volume_functional_m3",
+    "osmotic_pressure_Pa",
+    "surface_tension_N_per_m",
+    "aspect_ratio",
+)
 
 
 def main() -> int:
@@ -30,13 +36,23 @@ def main() -> int:
         result = ev.run(config)
         s = result.stats
         rows.append((mode, result))
-        print(json.dumps({
-            "newton": mode, "wall_time_s": round(s.wall_time_s, 2), "steps": s.steps, "rejected": s.rejected_steps,
-            "newton_iterations": s.newton_iterations, "factorizations": s.factorizations,
-            "status": result.status, "t_end_s": result.summary["time"],
-            "peak_rss_MB_so_far": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
-            "F_bm_eV": result.summary["bending_energy_J"] / 1.602176634e-19,
-        }), flush=True)
+        print(
+            json.dumps(
+                {
+                    "newton": mode,
+                    "wall_time_s": round(s.wall_time_s, 2),
+                    "steps": s.steps,
+                    "rejected": s.rejected_steps,
+                    "newton_iterations": s.newton_iterations,
+                    "factorizations": s.factorizations,
+                    "status": result.status,
+                    "t_end_s": result.summary["time"],
+                    "peak_rss_MB_so_far": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
+                    "F_bm_eV": result.summary["bending_energy_J"] / 1.602176634e-19,
+                }
+            ),
+            flush=True,
+        )
     reference = rows[0][1].summary
     for mode, result in rows[1:]:
         diffs = {k: abs(result.summary[k] - reference[k]) / max(abs(reference[k]), 1e-300) for k in COMPARED}

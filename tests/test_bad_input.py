@@ -23,8 +23,12 @@ def _bad_values(f: dataclasses.Field) -> st.SearchStrategy[str]:
     m = f.metadata
     wrong_type = st.sampled_from(['"abc"', "true", "[1, 2]", "{a = 1}"])
     if m.get("choices"):
-        return st.one_of(st.text("abcdefxyz_", min_size=1, max_size=8).filter(lambda s: s not in m["choices"])
-                         .map(lambda s: f'"{s}"'), st.sampled_from(["1", "2.5", "true"]))
+        return st.one_of(
+            st.text("abcdefxyz_", min_size=1, max_size=8)
+            .filter(lambda s: s not in m["choices"])
+            .map(lambda s: f'"{s}"'),
+            st.sampled_from(["1", "2.5", "true"]),
+        )
     if isinstance(f.default, str):
         return st.sampled_from(["1", "2.5", "true", "[1]"])
     options = [wrong_type, st.sampled_from(["nan", "inf", "-inf"])]
@@ -50,8 +54,11 @@ def bad_override(draw) -> tuple[str, str]:
 
 
 def _snapshot(folder: Path) -> dict[str, str]:
-    return {str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
 
 
 @pytest.fixture(scope="module")
@@ -115,7 +122,7 @@ def test_malformed_command_lines_exit_2(args, capsys, tmp_path_factory, earlier_
         ("[mesh]\nhh = 1.0e-6\n", "did you mean 'h'"),
         ('preset = "nope"\n', "unknown preset"),
         ("mesh = 3\n", "[mesh] must be a table"),
-        ("[initial]\nshape = \"cube\"\n", "initial.shape"),
+        ('[initial]\nshape = "cube"\n', "initial.shape"),
     ],
 )
 def test_malformed_toml_files(tmp_path, capsys, text, word):
@@ -127,8 +134,10 @@ def test_malformed_toml_files(tmp_path, capsys, text, word):
 
 def test_existing_results_are_never_overwritten(capsys, earlier_results):
     before = _snapshot(earlier_results)
-    _assert_clean_refusal(capsys, main(["run", "cell-case1", "--out", str(earlier_results), "--no-progress"]),
-                          "not empty")
-    _assert_clean_refusal(capsys, main(["run", "cell-case1", "--out", str(earlier_results), "--resume"]),
-                          "no checkpoint")
+    _assert_clean_refusal(
+        capsys, main(["run", "cell-case1", "--out", str(earlier_results), "--no-progress"]), "not empty"
+    )
+    _assert_clean_refusal(
+        capsys, main(["run", "cell-case1", "--out", str(earlier_results), "--resume"]), "no checkpoint"
+    )
     assert _snapshot(earlier_results) == before

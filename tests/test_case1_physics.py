@@ -13,8 +13,9 @@ pytestmark = pytest.mark.slow
 
 @pytest.fixture(scope="module")
 def case1_coarse():
-    from electrovesicle import load_preset
     from conftest import COARSE
+
+    from electrovesicle import load_preset
 
     return run(apply_overrides(load_preset("cell-case1"), COARSE))
 

@@ -8,16 +8,35 @@ import subprocess
 import sys
 
 import pytest
-
-from electrovesicle.cli import main
 from conftest import TINY
 
-SUMMARY_KEYS = (
-    "bending_energy_J flexoelectric_energy_J membrane_dielectric_energy_J electrolyte_dielectric_energy_J area_m2 "
-    "volume_m3 area_functional_m2 volume_functional_m3 reduced_volume osmotic_pressure_Pa surface_tension_N_per_m "
-    "aspect_ratio centroid_z_m ouyang_residual E0_V_per_m time steps rejected_steps newton_iterations wall_time_s "
-    "converged status version"
-).split()
+from electrovesicle.cli import main
+
+SUMMARY_KEYS = [
+    "bending_energy_J",
+    "flexoelectric_energy_J",
+    "membrane_dielectric_energy_J",
+    "electrolyte_dielectric_energy_J",
+    "area_m2",
+    "volume_m3",
+    "area_functional_m2",
+    "volume_functional_m3",
+    "reduced_volume",
+    "osmotic_pressure_Pa",
+    "surface_tension_N_per_m",
+    "aspect_ratio",
+    "centroid_z_m",
+    "ouyang_residual",
+    "E0_V_per_m",
+    "time",
+    "steps",
+    "rejected_steps",
+    "newton_iterations",
+    "wall_time_s",
+    "converged",
+    "status",
+    "version",
+]
 
 
 def _sets():
@@ -74,7 +93,8 @@ def test_presets_and_config_commands(capsys):
 def test_bad_input_exits_2_without_traceback(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "electrovesicle", "run", "cell", "--set", "mesh.h=-1", "--out", str(tmp_path / "x")],
-        capture_output=True, text=True,
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2
     assert "Traceback" not in proc.stderr and "mesh.h" in proc.stderr

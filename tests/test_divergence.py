@@ -5,12 +5,12 @@ from __future__ import annotations
 import json
 
 import numpy as np
+from conftest import TINY
 
 import electrovesicle as ev
 from electrovesicle.cli import main
 from electrovesicle.config_io import apply_overrides
 from electrovesicle.stepper import BDFStepper
-from conftest import TINY
 
 
 def test_absurd_step_stops_cleanly_with_exit_3(tmp_path):

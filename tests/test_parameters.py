@@ -67,12 +67,37 @@ def test_file_with_preset_base_and_unknown_section(tmp_path):
 
 def test_dict_has_every_issue_key():
     keys = {f"{s}.{k}" for s, values in config_to_dict(load_preset("cell")).items() for k in values}
-    required = (
-        "geometry.R0 geometry.W geometry.L membrane.d0 membrane.k membrane.c0 membrane.e11 membrane.sigma_m "
-        "membrane.eps_m media.sigma_i media.sigma_o media.eps_i media.eps_o field.E0 phase_field.b mesh.h "
-        "initial.shape initial.z0 initial.reduced_volume initial.from constraints.area constraints.volume "
-        "constraints.c1 time.dt0 time.dt_min time.dt_max time.t_end time.equilibrium_tol output.every"
-    ).split()
+    required = [
+        "geometry.R0",
+        "geometry.W",
+        "geometry.L",
+        "membrane.d0",
+        "membrane.k",
+        "membrane.c0",
+        "membrane.e11",
+        "membrane.sigma_m",
+        "membrane.eps_m",
+        "media.sigma_i",
+        "media.sigma_o",
+        "media.eps_i",
+        "media.eps_o",
+        "field.E0",
+        "phase_field.b",
+        "mesh.h",
+        "initial.shape",
+        "initial.z0",
+        "initial.reduced_volume",
+        "initial.from",
+        "constraints.area",
+        "constraints.volume",
+        "constraints.c1",
+        "time.dt0",
+        "time.dt_min",
+        "time.dt_max",
+        "time.t_end",
+        "time.equilibrium_tol",
+        "output.every",
+    ]
     assert set(required) <= keys
 
 

@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import TINY
 
 ARGS = [arg for item in [*TINY, "output.checkpoint_every=3"] for arg in ("--set", item)]
@@ -88,8 +87,9 @@ def test_sigkill_then_resume_matches_uninterrupted(tmp_path, reference, seed):
 
 
 def test_resume_with_other_config_names_the_keys(tmp_path, reference):
-    result = subprocess.run(_cli("--out", str(reference), "--resume", "--set", "membrane.k=2e-19"),
-                            capture_output=True, text=True)
+    result = subprocess.run(
+        _cli("--out", str(reference), "--resume", "--set", "membrane.k=2e-19"), capture_output=True, text=True
+    )
     assert result.returncode == 2 and "membrane.k" in result.stderr and "Traceback" not in result.stderr
 
 
@@ -98,4 +98,6 @@ def test_resume_of_finished_run_changes_nothing(tmp_path, reference):
     result = subprocess.run(_cli("--out", str(reference), "--resume"), capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     after = _summary(reference)
-    assert {k: v for k, v in after.items() if k not in EXCLUDED} == {k: v for k, v in before.items() if k not in EXCLUDED}
+    assert {k: v for k, v in after.items() if k not in EXCLUDED} == {
+        k: v for k, v in before.items() if k not in EXCLUDED
+    }

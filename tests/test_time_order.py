@@ -11,8 +11,14 @@ from electrovesicle.problem import PhaseFieldProblem
 from electrovesicle.stepper import BDFStepper, SolverState
 
 SMALL = [
-    "geometry.R0=5e-6", "geometry.W=2.4e-5", "geometry.L=2.4e-5", "mesh.h=1.0e-6", "phase_field.b=0.6e-6",
-    "membrane.c0=0.0", "initial.shape=prolate", "initial.reduced_volume=0.9",
+    "geometry.R0=5e-6",
+    "geometry.W=2.4e-5",
+    "geometry.L=2.4e-5",
+    "mesh.h=1.0e-6",
+    "phase_field.b=0.6e-6",
+    "membrane.c0=0.0",
+    "initial.shape=prolate",
+    "initial.reduced_volume=0.9",
 ]
 
 

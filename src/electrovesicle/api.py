@@ -29,7 +29,9 @@ def _check_resumable(out: Path, config: Config) -> None:
         raise ConfigError(f"--resume {out}: no checkpoint there (not a run folder, or not resumable)")
     differing = _differing_keys(load_config(out / "config.toml"), config)
     if differing:
-        raise ConfigError(f"--resume {out}: the config differs from the folder's config.toml in " + ", ".join(differing))
+        raise ConfigError(
+            f"--resume {out}: the config differs from the folder's config.toml in " + ", ".join(differing)
+        )
 
 
 def run(

@@ -68,10 +68,12 @@ def load_checkpoint(path: Path) -> Checkpoint:
             for i in range(len(f["previous"]) if "previous" in f else 0)
         )
         state = SolverState(float(f.attrs["t"]), np.array(f["u"]), previous)
-        stats = RunStats(**{
-            fld.name: type(getattr(RunStats(), fld.name))(f.attrs[f"stats.{fld.name}"])
-            for fld in dataclasses.fields(RunStats)
-        })
+        stats = RunStats(
+            **{
+                fld.name: type(getattr(RunStats(), fld.name))(f.attrs[f"stats.{fld.name}"])
+                for fld in dataclasses.fields(RunStats)
+            }
+        )
         columns = [str(c) for c in f["history"].attrs["columns"]]
         history = [dict(zip(columns, map(float, row), strict=True)) for row in np.array(f["history"])]
         return Checkpoint(

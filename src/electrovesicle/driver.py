@@ -84,8 +84,13 @@ def _check_supported(config: Config) -> None:
 
 
 def _record(snapshot: Snapshot, t: float, dt: float, stats: RunStats, iterations: int) -> dict[str, float]:
-    return {"time_s": t, "dt_s": dt, **snapshot.values, "newton_iterations": float(iterations),
-            "rejected_steps": float(stats.rejected_steps)}
+    return {
+        "time_s": t,
+        "dt_s": dt,
+        **snapshot.values,
+        "newton_iterations": float(iterations),
+        "rejected_steps": float(stats.rejected_steps),
+    }
 
 
 def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpoint | None = None) -> Result:
@@ -114,8 +119,9 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     else:
         problem.target_volume, problem.target_area = resume.target_volume, resume.target_area
         state, stats, dt = resume.state, resume.stats, resume.next_dt
-        context = Context(config, problem, state, resume.history[-1]["dt_s"], stats, list(resume.history),
-                          next_dt=dt, resumed=True)
+        context = Context(
+            config, problem, state, resume.history[-1]["dt_s"], stats, list(resume.history), next_dt=dt, resumed=True
+        )
         snapshot = observe(problem, state.u)
     wall_before = stats.wall_time_s
     stepper = BDFStepper(problem, tc.order, tc.newton_tol, tc.newton_max_iter, tc.shrink, tc.newton)

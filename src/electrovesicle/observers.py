@@ -54,8 +54,13 @@ class ProgressBar:
         self._bar: Any = None
 
     def initialize(self, context: Any) -> None:
-        self._bar = tqdm(total=context.config.time.t_end, unit="s", disable=self.disable, leave=True,
-                         bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}] {postfix}")
+        self._bar = tqdm(
+            total=context.config.time.t_end,
+            unit="s",
+            disable=self.disable,
+            leave=True,
+            bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}] {postfix}",
+        )
 
     def handle(self, context: Any, snapshot: Snapshot) -> str | None:
         rec = context.history[-1]

@@ -90,7 +90,10 @@ class RunFolder:
         problem = context.problem
         C, P = problem.solution.components[0], problem.solution.components[1]
         self._vtk = ng.VTKOutput(
-            ma=problem.mesh, coefs=[C, P], names=["C", "P"], filename=str(self.path / "fields" / series),
+            ma=problem.mesh,
+            coefs=[C, P],
+            names=["C", "P"],
+            filename=str(self.path / "fields" / series),
             subdivision=1,
         )
 
@@ -106,7 +109,7 @@ class RunFolder:
                 f.flush()
                 os.fsync(f.fileno())
             os.replace(tmp, path)
-        self._csv = open(path, "a" if rows else "w", newline="")
+        self._csv = open(path, "a" if rows else "w", newline="")  # noqa: SIM115 (closed in finalize)
         self._writer = None
 
     def _reload_outputs(self) -> None:

@@ -155,9 +155,7 @@ class PhaseField(_Section):
 
     SECTION = "phase_field"
     b: float = _p(5.0e-7, "m", "interface width parameter b of C = tanh(d / (sqrt(2) b))", lo=0)
-    mobility: float = _p(
-        1.0, "m^3/(J s)", "gradient-flow mobility M in dC/dt = -M dF/dC (paper: 1)", lo=0
-    )
+    mobility: float = _p(1.0, "m^3/(J s)", "gradient-flow mobility M in dC/dt = -M dF/dC (paper: 1)", lo=0)
 
 
 @dataclass(frozen=True)
@@ -173,13 +171,9 @@ class Initial(_Section):
     """Initial shape."""
 
     SECTION = "initial"
-    shape: str = _p(
-        "sphere", "-", "initial shape", choices=("sphere", "prolate", "oblate", "from")
-    )
+    shape: str = _p("sphere", "-", "initial shape", choices=("sphere", "prolate", "oblate", "from"))
     z0: float = _p(0.0, "m", "axial offset of the initial shape's centre")
-    reduced_volume: float = _p(
-        0.95, "-", "v = 6 sqrt(pi) V / A^1.5 of a spheroid at the sphere's area", lo=0, hi=1.0
-    )
+    reduced_volume: float = _p(0.95, "-", "v = 6 sqrt(pi) V / A^1.5 of a spheroid at the sphere's area", lo=0, hi=1.0)
     from_run: str = _p("", "-", "run folder whose final state is the initial state", key="from")
 
 
@@ -192,8 +186,7 @@ class Constraints(_Section):
     volume: str = _p(
         "penalty",
         "-",
-        "penalty: paper's rate law eq (38) with restoring penalty c1; fixed: V = V0 exactly; "
-        "free: dp = 0",
+        "penalty: paper's rate law eq (38) with restoring penalty c1; fixed: V = V0 exactly; free: dp = 0",
         choices=("penalty", "fixed", "free"),
     )
     c1: float = _p(
@@ -214,9 +207,7 @@ class TimeControl(_Section):
     dt_min: float = _p(0.1, "s", "smallest step; below it the run stops as failed", lo=0)
     dt_max: float = _p(100.0, "s", "largest step", lo=0)
     t_end: float = _p(2.0e4, "s", "end time if equilibrium is not reached first", lo=0)
-    equilibrium_tol: float = _p(
-        1.0e-7, "1/s", "stop when |dF/dt| / |F| falls below this", lo=0
-    )
+    equilibrium_tol: float = _p(1.0e-7, "1/s", "stop when |dF/dt| / |F| falls below this", lo=0)
     order: int = _p(2, "-", "BDF order (1 or 2)", lo=1, hi=2, lo_open=False)
     rtol: float = _p(1.0e-3, "-", "accept a step if max |C(dt) - C(0.8 dt)| / max |C| is at most this", lo=0)
     grow_below: float = _p(5.0e-4, "-", "grow the step if the error is below this", lo=0)
@@ -239,9 +230,7 @@ class Output(_Section):
 
     SECTION = "output"
     every: int = _p(10, "-", "write fields and a GIF frame every N accepted steps", lo=1, lo_open=False)
-    checkpoint_every: int = _p(
-        10, "-", "write a resumable checkpoint every N accepted steps", lo=1, lo_open=False
-    )
+    checkpoint_every: int = _p(10, "-", "write a resumable checkpoint every N accepted steps", lo=1, lo_open=False)
 
 
 SECTIONS: dict[str, type] = {

@@ -22,7 +22,11 @@ CMAP = "RdBu_r"  # the paper's convention: C = +1 red (outside), C = -1 blue (in
 
 
 def plot_phase_field(
-    grid_r: np.ndarray, grid_z: np.ndarray, C: np.ndarray, contour: np.ndarray | None = None, ax: Any = None,
+    grid_r: np.ndarray,
+    grid_z: np.ndarray,
+    C: np.ndarray,
+    contour: np.ndarray | None = None,
+    ax: Any = None,
     title: str = "",
 ) -> Any:
     """C on the meridian plane, mirrored about the axis, with the C = 0 contour (black)."""

@@ -176,7 +176,8 @@ class BDFStepper:
         if not short.converged or u_short is None:
             return StepOutcome(None, np.inf, False, iterations, factorizations, short.reason)
         C_full, C_short = self.problem.nodal_C(u_full), self.problem.nodal_C(u_short)
-        error = float(np.max(np.abs(C_full - C_short)) / max(np.max(np.abs(C_full)), 1e-300))
+        scale = max(float(np.max(np.abs(C_full))), 1e-300)
+        error = float(np.max(np.abs(C_full - C_short))) / scale
         keep = max(self.order - 1, 0)
         previous = ((state.t, state.u),) + state.previous[: keep - 1] if keep else ()
         new = SolverState(t=state.t + dt, u=u_full, previous=previous)
@@ -192,8 +193,9 @@ class BDFStepper:
         return StepOutcome(SolverState(state.t + dt, u, previous), 0.0, True, stats.iterations, stats.factorizations)
 
 
-def linearization_check(problem: PhaseFieldProblem, form: ng.BilinearForm, u: np.ndarray, direction: np.ndarray,
-                        eps: float = 1e-6) -> float:
+def linearization_check(
+    problem: PhaseFieldProblem, form: ng.BilinearForm, u: np.ndarray, direction: np.ndarray, eps: float = 1e-6
+) -> float:
     """Relative difference between the NGSolve Jacobian and a central finite difference of R(u).
 
     Used by the tests to verify NGSolve's automatic linearization.
@@ -211,4 +213,4 @@ def linearization_check(problem: PhaseFieldProblem, form: ng.BilinearForm, u: np
     form.Apply(vec, res_minus)
     fd = (res_plus.FV().NumPy() - res_minus.FV().NumPy()) / (2 * eps)
     exact = jv.FV().NumPy()
-    return float(np.linalg.norm(fd - exact) / max(np.linalg.norm(exact), 1e-300))
+    return float(np.linalg.norm(fd - exact)) / max(float(np.linalg.norm(exact)), 1e-300)
