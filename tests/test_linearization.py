@@ -56,3 +56,14 @@ def test_phase_equation_is_gradient_of_discrete_energy(tiny_config):
     eps = 1e-5
     fd = (energy(C0 + eps * v) - energy(C0 - eps * v)) / (2 * eps)
     assert gradient == pytest.approx(fd, rel=1e-6)
+
+
+def test_forms_built_before_the_initial_state_see_its_targets(tiny_config):
+    """The constraint targets are Parameters: a stepper made first still holds A0 and V0."""
+    problem = PhaseFieldProblem(tiny_config)
+    stepper = BDFStepper(problem, 1, 1e-9, 10, 0.8)
+    u0 = problem.initial_state()
+    out = stepper.fixed_step(SolverState(0.0, u0), 0.1)
+    assert out.converged, out.reason
+    before, after = problem.functionals(u0), problem.functionals(out.state.u)
+    assert after.area == pytest.approx(before.area, rel=1e-10)

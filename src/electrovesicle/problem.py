@@ -60,10 +60,29 @@ class PhaseFieldProblem:
         self.r = ng.x
         self.dx = ng.dx(bonus_intorder=QUADRATURE_BONUS)
         self.domain_measure = ng.Integrate(self.r, self.mesh)  # V_1 / (2 pi)
-        self.target_volume = 0.0  # V_0 / (2 pi), solver units
-        self.target_area = 0.0  # A_0 / (2 pi), solver units
+        # V_0 / (2 pi) and A_0 / (2 pi) in solver units; Parameters, so forms built earlier see updates
+        self._target_volume = ng.Parameter(0.0)
+        self._target_area = ng.Parameter(0.0)
         self.n_scalar = self.scalar_space.ndof
         self.n_vertices = self.mesh.nv
+
+    @property
+    def target_volume(self) -> float:
+        """V_0 / (2 pi) in solver units (set by :meth:`initial_state` or a checkpoint)."""
+        return float(self._target_volume.Get())
+
+    @target_volume.setter
+    def target_volume(self, value: float) -> None:
+        self._target_volume.Set(value)
+
+    @property
+    def target_area(self) -> float:
+        """A_0 / (2 pi) in solver units (set by :meth:`initial_state` or a checkpoint)."""
+        return float(self._target_area.Get())
+
+    @target_area.setter
+    def target_area(self, value: float) -> None:
+        self._target_area.Set(value)
 
     # ------------------------------------------------------------------ state layout
     def split(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
@@ -138,7 +157,7 @@ class PhaseFieldProblem:
         a = ng.BilinearForm(self.space)
         a += forms.phase_equation(dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0) * r * dx
         a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
-        volume_excess = forms.volume_density(C) - self.target_volume / self.domain_measure  # L_1, eq (28)
+        volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
         mode = config.constraints.volume
         if mode == "fixed":
             a += volume_excess * lam * r * dx
@@ -147,7 +166,7 @@ class PhaseFieldProblem:
         else:
             a += dp * lam * r / self.domain_measure * dx
         if config.constraints.area == "fixed":
-            area_excess = forms.area_density(ng.grad(C), nd.b) - self.target_area / self.domain_measure  # L_2
+            area_excess = forms.area_density(ng.grad(C), nd.b) - self._target_area / self.domain_measure  # L_2
             a += area_excess * mu * r * dx
         else:
             a += gam * mu * r / self.domain_measure * dx
