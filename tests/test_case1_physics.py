@@ -42,9 +42,3 @@ def test_bending_energy_never_increases(case1_coarse):
     energy = _column(case1_coarse, "bending_energy_J")
     increase = np.max(np.diff(energy) / energy[:-1])
     assert increase <= 1e-10, f"largest relative increase {increase:.2e}"
-
-
-def test_contour_area_agrees_with_functional(case1_coarse):
-    """Sharp and diffuse area differ by O((b/R)^2); b/R = 0.075 here."""
-    summary = case1_coarse.summary
-    assert abs(summary["area_m2"] / summary["area_functional_m2"] - 1) <= 3 * 0.075**2

@@ -45,3 +45,9 @@ def test_equilibrium_area_and_volume_are_the_initial_ones(case1_runs):
         first, last = result.history[0], result.history[-1]
         assert math.isclose(last["area_functional_m2"], first["area_functional_m2"], rel_tol=1e-4)
         assert math.isclose(last["volume_functional_m3"], first["volume_functional_m3"], rel_tol=1e-6)
+
+
+def test_contour_area_agrees_with_functional_on_the_fine_mesh(case1_runs):
+    """Sharp (C = 0 contour) and diffuse (eq 26) areas of the relaxed vesicle differ by O((b/R)^2), b/R = 0.05."""
+    summary = case1_runs["fine"].summary
+    assert abs(summary["area_m2"] / summary["area_functional_m2"] - 1) <= 3 * 0.05**2

@@ -1,0 +1,98 @@
+"""The quasi-static electric potential between the disk electrodes (paper eqs 10-11, 34, 36; §5.1).
+
+div(sigma(C) grad phi) = 0 on the (r, z) half plane with phi = +phi0 on the bottom electrode
+(z = -L/2), -phi0 on the top one (z = +L/2), E0 = 2 phi0 / L, an insulated side wall (natural
+condition) and the symmetry axis (natural, weight r). The conductivity contrast of the Cell set is
+about 1e7 (sigma_o vs sigma_m / 4); the solve is direct (UMFPACK), which is insensitive to the
+contrast, and sigma is scaled by sigma_o so that the matrix entries are O(1) outside the membrane.
+
+Solver units: lengths in um, potential in V.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import ngsolve as ng
+import numpy as np
+
+from .electric_forms import conduction_equation
+
+__all__ = ["ELECTRODES", "Conductivities", "PotentialSolver", "transmembrane_voltages"]
+
+ELECTRODES = "bottom|top"
+
+
+@dataclass(frozen=True)
+class Conductivities:
+    """sigma_i, sigma_m, sigma_o (S/m)."""
+
+    inner: float
+    membrane: float
+    outer: float
+
+
+class PotentialSolver:
+    """Solves for phi given C on a mesh.
+
+    Args:
+        mesh: the NGSolve mesh (x = r, y = z, in um).
+        half_height: L / 2 in um.
+        conductivities: the three conductivities (S/m).
+        order: polynomial order of phi (2: the paper's quadratic elements).
+    """
+
+    def __init__(self, mesh: ng.Mesh, half_height: float, conductivities: Conductivities, order: int = 2) -> None:
+        self.mesh = mesh
+        self.half_height = half_height
+        self.space = ng.H1(mesh, order=order, dirichlet=ELECTRODES)
+        self.phi = ng.GridFunction(self.space)
+        s = conductivities.outer
+        self.scaled = (conductivities.inner / s, conductivities.membrane / s, conductivities.outer / s)
+
+    def solve(self, C: ng.CoefficientFunction, E0: float) -> ng.GridFunction:
+        """phi (V) for the phase field C and applied field E0 (V/um)."""
+        phi0 = E0 * self.half_height
+        u, w = self.space.TnT()
+        integrand = conduction_equation(C, ng.grad(u), ng.grad(w), *self.scaled) * ng.x
+        a = ng.BilinearForm(integrand * ng.dx(bonus_intorder=4)).Assemble()
+        self.phi.Set(-phi0 * ng.y / self.half_height, ng.BND)  # +phi0 at z = -L/2, -phi0 at z = +L/2
+        rhs = self.phi.vec.CreateVector()
+        rhs.data = -a.mat * self.phi.vec
+        self.phi.vec.data += a.mat.Inverse(self.space.FreeDofs(), inverse="umfpack") * rhs
+        return self.phi
+
+
+def transmembrane_voltages(
+    C: ng.CoefficientFunction, phi: ng.CoefficientFunction, mesh: ng.Mesh, half_height: float, samples: int = 4001
+) -> tuple[float, float]:
+    """phi inside minus phi outside at the top and bottom poles, read along the axis (V).
+
+    Each pole's voltage is phi at the point where C = -0.99 (inner edge of the diffuse membrane)
+    minus phi where C = +0.99 (outer edge), both located by linear interpolation on the axis.
+
+    Returns:
+        (top, bottom) transmembrane voltages in V.
+    """
+    z = np.linspace(-half_height, half_height, samples)
+    pts = mesh(np.zeros_like(z), z)
+    c = C(pts).ravel()
+    p = phi(pts).ravel()
+    inside = np.nonzero(c < 0.0)[0]
+    if len(inside) == 0:
+        return float("nan"), float("nan")
+    lo, hi = inside[0], inside[-1]
+
+    def crossing(level: float, start: int, step: int) -> float:
+        i = start
+        while 0 <= i + step < len(c) and not ((c[i] - level) * (c[i + step] - level) <= 0):
+            i += step
+        j = i + step
+        if not 0 <= j < len(c):
+            return float("nan")
+        t = (level - c[i]) / (c[j] - c[i]) if c[j] != c[i] else 0.0
+        return float(p[i] + t * (p[j] - p[i]))
+
+    top = crossing(-0.99, hi, -1) - crossing(0.99, hi, +1)
+    bottom = crossing(-0.99, lo, +1) - crossing(0.99, lo, -1)
+    return top, bottom
