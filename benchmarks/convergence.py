@@ -50,7 +50,7 @@ def temporal() -> None:
         ns = [4, 8, 16, 32]
         errors = [float(np.max(np.abs(_integrate(problem, start, order, 0.4, n) - reference))) for n in ns]
         rate = -np.polyfit(np.log(ns), np.log(errors), 1)[0]
-        print(f"BDF{order}: steps {ns} max|C - C_ref| {['%.2e' % e for e in errors]} fitted order {rate:.2f}")
+        print(f"BDF{order}: steps {ns} max|C - C_ref| {[f'{e:.2e}' for e in errors]} fitted order {rate:.2f}")
 
 
 if __name__ == "__main__":
