@@ -10,5 +10,16 @@ from .api import run  # noqa: E402
 from .config_io import load_config, load_preset  # noqa: E402
 from .driver import Result  # noqa: E402
 from .parameters import Config, ConfigError  # noqa: E402
+from .results import RunRecord, load_run  # noqa: E402
 
-__all__ = ["Config", "ConfigError", "Result", "__version__", "load_config", "load_preset", "run"]
+__all__ = [
+    "Config",
+    "ConfigError",
+    "Result",
+    "RunRecord",
+    "__version__",
+    "load_config",
+    "load_preset",
+    "load_run",
+    "run",
+]
