@@ -27,6 +27,8 @@ SUMMARY_KEYS = [
     "aspect_ratio",
     "centroid_z_m",
     "ouyang_residual",
+    "transmembrane_voltage_top_V",
+    "transmembrane_voltage_bottom_V",
     "E0_V_per_m",
     "time",
     "steps",
@@ -73,11 +75,15 @@ def test_run_writes_a_complete_folder(tmp_path):
     assert restarted["bending_energy_J"] <= summary["bending_energy_J"] * (1 + 1e-9)
 
 
-def test_field_presets_fail_clearly(tmp_path, capsys):
-    out = tmp_path / "case2"
-    assert main(["run", "cell-case2", "--out", str(out), "--no-progress"]) == 2
-    err = capsys.readouterr().err
-    assert "field.E0" in err and "not implemented" in err and len(err.strip().splitlines()) == 1
+def test_field_preset_runs_and_reports_electric_quantities(tmp_path):
+    out = tmp_path / "case3"
+    short = ["--set", "time.dt0=0.1", "--set", "time.dt_min=0.01", "--set", "time.t_end=1.0"]
+    assert main(["run", "cell-case3", *_sets(), *short, "--out", str(out), "--no-progress"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["E0_V_per_m"] == 1e4
+    assert summary["membrane_dielectric_energy_J"] < 0 and summary["electrolyte_dielectric_energy_J"] < 0
+    assert summary["flexoelectric_energy_J"] < 0
+    assert summary["transmembrane_voltage_top_V"] > 0 > summary["transmembrane_voltage_bottom_V"]
 
 
 def test_presets_and_config_commands(capsys):

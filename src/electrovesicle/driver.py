@@ -15,7 +15,7 @@ import numpy as np
 
 from .controller import PaperController
 from .observables import Snapshot, observe
-from .parameters import Config, ConfigError
+from .parameters import Config
 from .problem import PhaseFieldProblem
 from .state_io import load_state_C
 from .stepper import BDFStepper, SolverState
@@ -75,14 +75,6 @@ class Observer(Protocol):
     def finalize(self, context: Context, result: Result) -> None: ...
 
 
-def _check_supported(config: Config) -> None:
-    if config.field.E0 != 0.0:
-        raise ConfigError(
-            f"field.E0 = {config.field.E0:g} V/m: the electric field is not implemented in this version; "
-            "allowed: 0 (presets cell-case2/cell-case3 need the electric-field work)"
-        )
-
-
 def _record(snapshot: Snapshot, t: float, dt: float, stats: RunStats, iterations: int) -> dict[str, float]:
     return {
         "time_s": t,
@@ -104,7 +96,6 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     Returns:
         The :class:`Result` with summary, history and final state.
     """
-    _check_supported(config)
     observers = list(observers or [])
     start = time.perf_counter()
     problem = PhaseFieldProblem(config)

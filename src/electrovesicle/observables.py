@@ -54,11 +54,12 @@ def observe(problem: PhaseFieldProblem, u: np.ndarray) -> Snapshot:
     radius = math.sqrt(geo.area / (4.0 * math.pi)) * s.length
     membrane = problem.config.membrane
     near_sphere = geo.reduced_volume >= NEAR_SPHERE_REDUCED_VOLUME
+    tmv = problem.transmembrane_voltages(u)
     values = {
         "bending_energy_J": f.bending_energy,
-        "flexoelectric_energy_J": 0.0,
-        "membrane_dielectric_energy_J": 0.0,
-        "electrolyte_dielectric_energy_J": 0.0,
+        "flexoelectric_energy_J": f.flexoelectric_energy,
+        "membrane_dielectric_energy_J": f.membrane_dielectric_energy,
+        "electrolyte_dielectric_energy_J": f.electrolyte_dielectric_energy,
         "area_m2": geo.area * s.area,
         "volume_m3": geo.volume * s.volume,
         "area_functional_m2": f.area,
@@ -71,6 +72,8 @@ def observe(problem: PhaseFieldProblem, u: np.ndarray) -> Snapshot:
         "interface_width_m": float(np.mean(widths)),
         "interface_width_min_m": float(np.min(widths)),
         "interface_width_max_m": float(np.max(widths)),
+        "transmembrane_voltage_top_V": tmv[0],
+        "transmembrane_voltage_bottom_V": tmv[1],
         "ouyang_residual": (
             ouyang_residual(f.osmotic_pressure, f.surface_tension, radius, membrane.k, membrane.c0)
             if near_sphere

@@ -17,6 +17,7 @@ import ngsolve as ng
 import numpy as np
 
 from .electric_forms import conduction_equation
+from .quadrature import conduction_measure
 
 __all__ = ["ELECTRODES", "Conductivities", "PotentialSolver", "transmembrane_voltages"]
 
@@ -55,7 +56,7 @@ class PotentialSolver:
         phi0 = E0 * self.half_height
         u, w = self.space.TnT()
         integrand = conduction_equation(C, ng.grad(u), ng.grad(w), *self.scaled) * ng.x
-        a = ng.BilinearForm(integrand * ng.dx(bonus_intorder=4)).Assemble()
+        a = ng.BilinearForm(integrand * conduction_measure()).Assemble()
         self.phi.Set(-phi0 * ng.y / self.half_height, ng.BND)  # +phi0 at z = -L/2, -phi0 at z = +L/2
         rhs = self.phi.vec.CreateVector()
         rhs.data = -a.mat * self.phi.vec

@@ -15,16 +15,17 @@ import ngsolve as ng
 import numpy as np
 
 from . import forms
+from .electric_terms import ElectricTerms
 from .initial import sphere_distance, spheroid_axes, spheroid_distance, tanh_profile
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .parameters import Config
+from .quadrature import conduction_measure, energy_measure
+from .potential import Conductivities, PotentialSolver, transmembrane_voltages
 from .scaling import Dimensionless, Scales
 
 __all__ = ["PhaseFieldProblem", "Functionals"]
 
 TWO_PI = 2.0 * math.pi
-QUADRATURE_BONUS = 2
-"""Extra quadrature order on top of NGSolve's estimate for the nonlinear integrands."""
 
 
 @dataclass(frozen=True)
@@ -32,6 +33,9 @@ class Functionals:
     """Integral observables of a state, SI units."""
 
     bending_energy: float  # J, eq (19)
+    flexoelectric_energy: float  # J, eq (20)
+    membrane_dielectric_energy: float  # J, eq (23)
+    electrolyte_dielectric_energy: float  # J, eq (24)
     area: float  # m^2, eq (26) gradient form
     volume: float  # m^3, eq (25)
     osmotic_pressure: float  # Pa
@@ -53,18 +57,31 @@ class PhaseFieldProblem:
         self.mesh = self.box.build()
         self.scalar_space = ng.H1(self.mesh, order=2, dirichlet=ELECTRODES_AND_WALL)
         multiplier = ng.NumberSpace(self.mesh)
-        self.space = ng.FESpace([self.scalar_space, self.scalar_space, multiplier, multiplier])
+        components = [self.scalar_space, self.scalar_space, multiplier, multiplier]
+        self.field_on = config.field.E0 > 0.0
+        self.electric = ElectricTerms(self.nd) if self.field_on else None
+        if self.field_on:
+            media = config.media
+            self.potential = PotentialSolver(
+                self.mesh, self.nd.half_height, Conductivities(media.sigma_i, config.membrane.sigma_m, media.sigma_o)
+            )
+            components.append(self.potential.space)  # phi, last: (C, P, dp, gamma) keep their offsets
+        self.space = ng.FESpace(components)
         self.solution = ng.GridFunction(self.space)
         self.history = ng.GridFunction(self.scalar_space)
         self.rate = ng.Parameter(0.0)
         self.r = ng.x
-        self.dx = ng.dx(bonus_intorder=QUADRATURE_BONUS)
-        self.domain_measure = ng.Integrate(self.r, self.mesh)  # V_1 / (2 pi)
+        self.dx = energy_measure()
+        self.domain_measure = self.integrate(self.r)  # V_1 / (2 pi)
         # V_0 / (2 pi) and A_0 / (2 pi) in solver units; Parameters, so forms built earlier see updates
         self._target_volume = ng.Parameter(0.0)
         self._target_area = ng.Parameter(0.0)
         self.n_scalar = self.scalar_space.ndof
         self.n_vertices = self.mesh.nv
+
+    def integrate(self, integrand: ng.CoefficientFunction) -> float:
+        """Integral over the half plane (no 2 pi) with the forms' quadrature rule."""
+        return float(ng.Integrate(integrand * self.dx, self.mesh))
 
     @property
     def target_volume(self) -> float:
@@ -88,7 +105,7 @@ class PhaseFieldProblem:
     def split(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
         """Views (C, P, dp, gamma) of a solution vector."""
         n = self.n_scalar
-        return u[:n], u[n : 2 * n], float(u[2 * n]), float(u[2 * n + 1])
+        return u[:n], u[n : 2 * n], float(u[2 * n]), float(u[2 * n + 1])  # phi, if any, follows
 
     def nodal_C(self, u: np.ndarray) -> np.ndarray:
         """Vertex values of C (the first dofs of a Q2 H1 space are its vertex values)."""
@@ -117,14 +134,18 @@ class PhaseFieldProblem:
             self._impose_outer_value(gC)
         else:
             gC.vec.FV().NumPy()[:] = C_vector
+        phi = None
+        if self.field_on:
+            phi = self.potential.solve(gC, self.nd.E0)
+            self.solution.components[4].vec.data = phi.vec
         self.solution.components[1].vec[:] = 0.0
-        self.solution.components[1].vec.data = self.project_P(gC)
+        self.solution.components[1].vec.data = self.project_P(gC, phi)
         self.solution.components[2].vec[:] = 0.0
         self.solution.components[3].vec[:] = 0.0
         u = self.get_solution()
         C_cf = self.solution.components[0]
-        self.target_volume = ng.Integrate(forms.volume_density(C_cf) * self.r, self.mesh)
-        self.target_area = ng.Integrate(forms.area_density(ng.grad(C_cf), self.nd.b) * self.r, self.mesh)
+        self.target_volume = self.integrate(forms.volume_density(C_cf) * self.r)
+        self.target_area = self.integrate(forms.area_density(ng.grad(C_cf), self.nd.b) * self.r)
         return u
 
     def _impose_outer_value(self, gC: ng.GridFunction) -> None:
@@ -134,14 +155,15 @@ class PhaseFieldProblem:
         fixed = ~np.array(self.scalar_space.FreeDofs(), dtype=bool)
         gC.vec.FV().NumPy()[fixed] = one.vec.FV().NumPy()[fixed]
 
-    def project_P(self, C: ng.GridFunction) -> ng.BaseVector:
-        """Discrete P of a given C: solve (P, q) = (gamma_3, q) - alpha_3 (grad C, grad q) (eq 32)."""
+    def project_P(self, C: ng.GridFunction, phi: ng.GridFunction | None = None) -> ng.BaseVector:
+        """Discrete P of a given C: (P, q) = (beta_3 . grad C + gamma_3, q) - alpha_3 (grad C, grad q) (eq 32)."""
         P, q = self.scalar_space.TnT()
         mass = ng.BilinearForm(P * q * self.r * self.dx).Assemble()
         b, c0 = self.nd.b, self.nd.c0
-        rhs = ng.LinearForm(
-            (forms.gamma3(C, 1.0, b, c0) * q - forms.alpha3(1.0, b) * ng.grad(C) * ng.grad(q)) * self.r * self.dx
-        ).Assemble()
+        source = forms.gamma3(C, 1.0, b, c0)
+        if phi is not None and self.electric is not None:
+            source = source + self.electric.flexo_shift(ng.grad(C), ng.grad(phi))
+        rhs = ng.LinearForm((source * q - forms.alpha3(1.0, b) * ng.grad(C) * ng.grad(q)) * self.r * self.dx).Assemble()
         out = rhs.vec.CreateVector()
         out.data = mass.mat.Inverse(self.scalar_space.FreeDofs(), inverse="umfpack") * rhs.vec
         return out
@@ -150,13 +172,18 @@ class PhaseFieldProblem:
     def residual_form(self) -> ng.BilinearForm:
         """Nonlinear residual R(u) of one implicit step; Newton uses its NGSolve linearization."""
         nd, config = self.nd, self.config
-        C, P, dp, gam = self.space.TrialFunction()
-        v, q, lam, mu = self.space.TestFunction()
+        C, P, dp, gam, *field = self.space.TrialFunction()
+        v, q, lam, mu, *field_test = self.space.TestFunction()
         dC_dt = self.rate * C + self.history
         r, dx = self.r, self.dx
         a = ng.BilinearForm(self.space)
         a += forms.phase_equation(dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0) * r * dx
         a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
+        if self.electric is not None:
+            grad_phi, grad_w = ng.grad(field[0]), ng.grad(field_test[0])
+            a += self.electric.c_row(C, P, grad_phi, v, ng.grad(v)) * r * dx
+            a += self.electric.p_row(ng.grad(C), grad_phi, q) * r * dx
+            a += self.electric.phi_row(C, grad_phi, grad_w) * r * conduction_measure()
         volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
         mode = config.constraints.volume
         if mode == "fixed":
@@ -179,23 +206,38 @@ class PhaseFieldProblem:
         C, P = self.solution.components[0], self.solution.components[1]
         nd, s = self.nd, self.scales
         weight = TWO_PI * self.r
-        energy = ng.Integrate(forms.bending_energy_density(P, 1.0, nd.b) * weight, self.mesh)
-        area = ng.Integrate(forms.area_density(ng.grad(C), nd.b) * weight, self.mesh)
-        volume = ng.Integrate(forms.volume_density(C) * weight, self.mesh)
+        energies = {"bending": forms.bending_energy_density(P, 1.0, nd.b)}
+        if self.electric is not None:
+            energies = self.electric.energies(C, P, ng.grad(C), ng.grad(self.solution.components[4]))
+        value = {key: self.integrate(density * weight) * s.energy for key, density in energies.items()}
+        area = self.integrate(forms.area_density(ng.grad(C), nd.b) * weight)
+        volume = self.integrate(forms.volume_density(C) * weight)
         _, _, dp, gam = self.split(u)
         return Functionals(
-            bending_energy=energy * s.energy,
+            bending_energy=value["bending"],
+            flexoelectric_energy=value.get("flexoelectric", 0.0),
+            membrane_dielectric_energy=value.get("membrane_dielectric", 0.0),
+            electrolyte_dielectric_energy=value.get("electrolyte_dielectric", 0.0),
             area=area * s.area,
             volume=volume * s.volume,
             osmotic_pressure=dp * s.pressure,
             surface_tension=gam * s.tension,
         )
 
+    def transmembrane_voltages(self, u: np.ndarray) -> tuple[float, float]:
+        """phi inside minus outside at the top and bottom poles (V); (0, 0) without field."""
+        if not self.field_on:
+            return 0.0, 0.0
+        self.set_solution(u)
+        C, phi = self.solution.components[0], self.solution.components[4]
+        top, bottom = transmembrane_voltages(C, phi, self.mesh, self.nd.half_height)
+        return top * self.scales.potential, bottom * self.scales.potential
+
     def bulk_area(self, u: np.ndarray) -> float:
         """Area from the bulk form of eq (26), m^2 (a check on the interface profile)."""
         self.set_solution(u)
         C = self.solution.components[0]
-        return ng.Integrate(forms.area_density_bulk(C, self.nd.b) * TWO_PI * self.r, self.mesh) * self.scales.area
+        return self.integrate(forms.area_density_bulk(C, self.nd.b) * TWO_PI * self.r) * self.scales.area
 
     def sample(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """C and |grad C| (1/um) at points (r, z) in um (flat arrays)."""

@@ -1,8 +1,10 @@
 """Nondimensionalization: the one place where SI quantities become solver numbers and back.
 
 Scales: length ``ell`` = 1 um, energy = the bending stiffness ``k`` (J), time
-``tau = ell**3 / (M k)`` with the gradient-flow mobility ``M`` (m^3/(J s)). In these units
-the gradient flow dC/dt = -M dF/dC reads dC/dt' = -dF'/dC with k' = 1.
+``tau = ell**3 / (M k)`` with the gradient-flow mobility ``M`` (m^3/(J s)), potential 1 V. In
+these units the gradient flow dC/dt = -M dF/dC reads dC/dt' = -dF'/dC with k' = 1; a
+permittivity becomes eps' = eps ell V^2 / k, the flexoelectric coefficient e11' = e11 ell V / k,
+conductivities are divided by sigma_o (the conduction equation is homogeneous).
 """
 
 from __future__ import annotations
@@ -32,6 +34,21 @@ class Scales:
             energy=k,
             time=MICROMETRE**3 / (config.phase_field.mobility * k),
         )
+
+    @property
+    def potential(self) -> float:
+        """V per solver potential unit."""
+        return 1.0
+
+    @property
+    def permittivity(self) -> float:
+        """F/m per solver permittivity unit (k / (ell V^2))."""
+        return self.energy / (self.length * self.potential**2)
+
+    @property
+    def flexo(self) -> float:
+        """C/m per solver flexoelectric unit (k / (ell V))."""
+        return self.energy / (self.length * self.potential)
 
     @property
     def area(self) -> float:
@@ -69,6 +86,14 @@ class Dimensionless:
     dt_max: float
     t_end: float
     equilibrium_tol: float
+    E0: float  # V/um
+    d0: float
+    e11: float
+    eps_m: float
+    eps_i: float
+    eps_o: float
+    sigma_i: float  # / sigma_o
+    sigma_m: float  # / sigma_o
 
     @classmethod
     def from_config(cls, config: Config, scales: Scales | None = None) -> Dimensionless:
@@ -88,4 +113,12 @@ class Dimensionless:
             dt_max=t.dt_max / s.time,
             t_end=t.t_end / s.time,
             equilibrium_tol=t.equilibrium_tol * s.time,
+            E0=config.field.E0 * s.length / s.potential,
+            d0=config.membrane.d0 / s.length,
+            e11=config.membrane.e11 / s.flexo,
+            eps_m=config.membrane.eps_m / s.permittivity,
+            eps_i=config.media.eps_i / s.permittivity,
+            eps_o=config.media.eps_o / s.permittivity,
+            sigma_i=config.media.sigma_i / config.media.sigma_o,
+            sigma_m=config.membrane.sigma_m / config.media.sigma_o,
         )

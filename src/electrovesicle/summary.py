@@ -35,6 +35,8 @@ def make_summary(result: Result) -> dict[str, Any]:
         "aspect_ratio",
         "centroid_z_m",
         "ouyang_residual",
+        "transmembrane_voltage_top_V",
+        "transmembrane_voltage_bottom_V",
         "interface_width_m",
         "interface_width_min_m",
         "interface_width_max_m",

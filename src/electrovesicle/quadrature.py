@@ -1,0 +1,31 @@
+"""Quadrature rules shared by every form and functional, so that energies and their gradients agree exactly.
+
+Gauss rules on the (rectangular) quads: ``ENERGY_ORDER`` integrates the polynomial integrands of the
+phase-field forms exactly (degree <= 9 per direction for Q2 fields times the weight r), so the discrete
+energy's finite-difference derivative equals the assembled residual to round-off. The conduction
+coefficient (eq 36) contains C^10 and is not polynomial-exact at any practical order; it gets
+``CONDUCTION_ORDER``.
+"""
+
+from __future__ import annotations
+
+import ngsolve as ng
+
+__all__ = ["CONDUCTION_ORDER", "ENERGY_ORDER", "conduction_measure", "energy_measure"]
+
+ENERGY_ORDER = 10
+CONDUCTION_ORDER = 14
+
+
+def _measure(order: int) -> ng.comp.DifferentialSymbol:
+    return ng.dx(intrules={ng.ET.QUAD: ng.IntegrationRule(ng.ET.QUAD, order)})
+
+
+def energy_measure() -> ng.comp.DifferentialSymbol:
+    """dx with the rule of order ENERGY_ORDER."""
+    return _measure(ENERGY_ORDER)
+
+
+def conduction_measure() -> ng.comp.DifferentialSymbol:
+    """dx with the rule of order CONDUCTION_ORDER."""
+    return _measure(CONDUCTION_ORDER)

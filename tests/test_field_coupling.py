@@ -1,0 +1,102 @@
+"""Field coupling (paper eqs 20, 23, 24, 32-36): linearization, energy variations, signs, symmetry."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from electrovesicle import load_preset
+from electrovesicle.config_io import apply_overrides
+from electrovesicle.problem import PhaseFieldProblem
+from electrovesicle.stepper import BDFStepper, SolverState, linearization_check
+
+COARSE_FIELD = ["mesh.h=2.0e-6", "phase_field.b=1.0e-6"]
+
+
+def _problem(case: str, extra=()):
+    return PhaseFieldProblem(apply_overrides(load_preset(case), [*COARSE_FIELD, *extra]))
+
+
+@pytest.mark.parametrize("case", ["cell-case2", "cell-case3"])
+def test_jacobian_with_field_matches_finite_difference(case):
+    problem = _problem(case)
+    u = problem.initial_state()
+    stepper = BDFStepper(problem, 2, 1e-9, 10, 0.8)
+    stepper._prepare(SolverState(0.0, u), 0.1)
+    rng = np.random.default_rng(3)
+    free = np.array(problem.space.FreeDofs(), dtype=bool)
+    u = u + 1e-3 * rng.standard_normal(problem.space.ndof) * free
+    error = linearization_check(problem, stepper.form, u, rng.standard_normal(problem.space.ndof) * free)
+    assert error < 1e-6
+
+
+@pytest.mark.parametrize("case", ["cell-case2", "cell-case3"])
+def test_c_row_is_gradient_of_field_energies_at_fixed_phi(case):
+    """C row (static part) = d/dC of F_bm + F_fm + F_dm + F_de at fixed phi, W = P_h(C, phi) (finite differences)."""
+    problem = _problem(case, ["constraints.volume=free", "constraints.area=free"])
+    u0 = problem.initial_state()
+    n = problem.n_scalar
+    rng = np.random.default_rng(4)
+    free = np.array(problem.scalar_space.FreeDofs(), dtype=bool)
+    C0 = u0[:n] + 1e-2 * rng.standard_normal(n) * free
+    v = rng.standard_normal(n) * free
+    phi = problem.solution.components[4]
+    phi_vec = np.array(phi.vec.FV().NumPy())
+
+    def energy(C):
+        u = u0.copy()
+        u[:n] = C
+        problem.set_solution(u)
+        u[n : 2 * n] = problem.project_P(problem.solution.components[0], phi).FV().NumPy()
+        f = problem.functionals(u)
+        total = f.bending_energy + f.flexoelectric_energy + f.membrane_dielectric_energy
+        total += f.electrolyte_dielectric_energy
+        return total / problem.scales.energy / (2 * np.pi)
+
+    u = u0.copy()
+    u[:n] = C0
+    problem.set_solution(u)
+    u[n : 2 * n] = problem.project_P(problem.solution.components[0], phi).FV().NumPy()
+    assert np.array_equal(u[-len(phi_vec) :], phi_vec)
+    stepper = BDFStepper(problem, 1, 1e-9, 10, 0.8)
+    problem.rate.Set(0.0)
+    problem.history.vec[:] = 0.0
+    residual = problem.solution.vec.CreateVector()
+    problem.set_solution(u)
+    stepper.form.Apply(problem.solution.vec, residual)
+    gradient = float(np.dot(residual.FV().NumPy()[:n], v))
+    eps = 1e-5
+    fd = (energy(C0 + eps * v) - energy(C0 - eps * v)) / (2 * eps)
+    assert gradient == pytest.approx(fd, rel=1e-6)
+
+
+def test_energies_have_the_papers_signs_and_e11_breaks_symmetry():
+    """Case II: F_dm < 0, F_de < 0, F_fm = 0, up-down symmetric; Case III: F_fm < 0 and the symmetry is broken."""
+    results = {}
+    for case in ("cell-case2", "cell-case3"):
+        problem = _problem(case)
+        state = SolverState(0.0, problem.initial_state())
+        stepper = BDFStepper(problem, 2, 1e-9, 12, 0.8)
+        for _ in range(3):
+            out = stepper.step(state, 0.5)
+            assert out.converged, out.reason
+            state = out.state
+        results[case] = (problem, state.u, problem.functionals(state.u))
+    p2, u2, f2 = results["cell-case2"]
+    p3, u3, f3 = results["cell-case3"]
+    assert f2.membrane_dielectric_energy < 0 and f2.electrolyte_dielectric_energy < 0
+    assert f2.flexoelectric_energy == 0.0
+    assert f3.flexoelectric_energy < 0
+    r = np.linspace(0.0, 12.0, 25)
+    z = np.linspace(2.0, 14.0, 25)
+    rr, zz = np.meshgrid(r, z)
+    for problem, u, broken in ((p2, u2, False), (p3, u3, True)):
+        up, _ = problem.sample(u, rr.ravel(), zz.ravel())
+        down, _ = problem.sample(u, rr.ravel(), -zz.ravel())
+        asymmetry = np.max(np.abs(up - down))
+        if broken:
+            assert asymmetry > 1e-4
+        else:
+            assert asymmetry < 1e-10
+    top, bottom = p2.transmembrane_voltages(u2)
+    assert top > 0 > bottom and top == pytest.approx(-bottom, rel=1e-8)
