@@ -1,4 +1,4 @@
-"""Command line: ``electrovesicle run | presets | config``."""
+"""Command line: ``electrovesicle run | ramp | presets | config``."""
 
 from __future__ import annotations
 
@@ -36,6 +36,14 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
     run.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     run.add_argument("--no-progress", action="store_true", help="no progress bar")
+    ramp = sub.add_parser("ramp", help="relax at each field level from the previous level's state")
+    ramp.add_argument("config", help="preset name or FILE.toml")
+    ramp.add_argument("--E0", required=True, help="START:STOP:STEP in V/m (STOP included), or a list a,b,c")
+    ramp.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    ramp.add_argument("--out", default=None, help="ramp folder (default runs/<config name>-ramp)")
+    ramp.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
+    ramp.add_argument("--resume", action="store_true", help="continue an interrupted ramp in --out")
+    ramp.add_argument("--no-progress", action="store_true", help="no progress bar")
     sub.add_parser("presets", help="list the presets")
     cfg = sub.add_parser("config", help="print the resolved TOML of a preset or file")
     cfg.add_argument("config", help="preset name or FILE.toml")
@@ -54,6 +62,22 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(json.dumps({k: result.summary[k] for k in ("status", "steps", "time", "bending_energy_J")}))
     print(f"run folder: {out}")
     return 0 if not result.status.startswith("failed") else EXIT_FAILED_RUN
+
+
+def _cmd_ramp(args: argparse.Namespace) -> int:
+    from .ramp import parse_levels, run_ramp
+
+    levels = parse_levels(args.E0)
+    config = apply_overrides(load_config(args.config), args.overrides)
+    if args.resume and args.overwrite:
+        raise ConfigError("--resume and --overwrite exclude each other")
+    out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-ramp"
+    result = run_ramp(config, levels, out, resume=args.resume, overwrite=args.overwrite, progress=not args.no_progress)
+    for E0, summary in zip(result.levels, result.summaries, strict=True):
+        print(json.dumps({"E0_V_per_m": E0, "status": summary["status"], "aspect_ratio": summary["aspect_ratio"]}))
+    print(f"ramp folder: {out}")
+    failed = len(result.levels) < len(levels) or any(str(s["status"]).startswith("failed") for s in result.summaries)
+    return EXIT_FAILED_RUN if failed else 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -75,6 +99,8 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "config":
             print(dump_toml(apply_overrides(load_config(args.config), args.overrides)), end="")
             return 0
+        if args.command == "ramp":
+            return _cmd_ramp(args)
         return _cmd_run(args)
     except ConfigError as err:
         print(f"electrovesicle: error: {err}", file=sys.stderr)

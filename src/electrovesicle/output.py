@@ -167,10 +167,24 @@ class RunFolder:
         if not self._contours or self._contours[-1][0] != t_end:
             self._write_fields(context, snapshot)
         save_state(self.path / STATE_FILE, result.problem, t_end, result.state.u)
+        self._save_final_grid(result)
         self._figures(result)
         write_json_atomic(self.path / "summary.json", result.summary)
         state = "finished" if not result.status.startswith("failed") else "failed"
         write_json_atomic(self.path / "status.json", {"status": state, "reason": result.status, "version": __version__})
+
+    def _save_final_grid(self, result: Any) -> None:
+        """C and phi of the final state on the sampling grid (m, V), for montages of ramps and sweeps."""
+        s = result.snapshot
+        rr, zz = np.meshgrid(s.grid_r, s.grid_z)
+        length = result.problem.scales.length
+        phi = result.problem.sample_potential(result.state.u, rr.ravel() / length, zz.ravel() / length)
+        tmp = self.path / "fields" / "final_grid.h5.tmp"
+        with h5py.File(tmp, "w") as f:
+            f["grid_r"], f["grid_z"], f["C"] = s.grid_r, s.grid_z, s.C_grid
+            f["phi"] = phi.reshape(rr.shape)
+            f["contour"] = s.contour
+        os.replace(tmp, self.path / "fields" / "final_grid.h5")
 
     def _figures(self, result: Any) -> None:
         fig_dir = self.path / "figures"

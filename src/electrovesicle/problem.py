@@ -19,8 +19,8 @@ from .electric_terms import ElectricTerms
 from .initial import sphere_distance, spheroid_axes, spheroid_distance, tanh_profile
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .parameters import Config
-from .quadrature import conduction_measure, energy_measure
 from .potential import Conductivities, PotentialSolver, transmembrane_voltages
+from .quadrature import conduction_measure, energy_measure
 from .scaling import Dimensionless, Scales
 
 __all__ = ["PhaseFieldProblem", "Functionals"]
@@ -238,6 +238,13 @@ class PhaseFieldProblem:
         self.set_solution(u)
         C = self.solution.components[0]
         return self.integrate(forms.area_density_bulk(C, self.nd.b) * TWO_PI * self.r) * self.scales.area
+
+    def sample_potential(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """phi (V) at points (r, z) in um; zeros without field."""
+        if not self.field_on:
+            return np.zeros_like(r)
+        self.set_solution(u)
+        return self.solution.components[4](self.mesh(r, z)).ravel() * self.scales.potential
 
     def sample(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """C and |grad C| (1/um) at points (r, z) in um (flat arrays)."""

@@ -1,0 +1,81 @@
+"""Field ramps end to end: two levels, the folder layout, and resume after SIGKILL."""
+
+from __future__ import annotations
+
+import csv
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+from conftest import TINY
+
+from electrovesicle import ConfigError
+from electrovesicle.cli import main
+from electrovesicle.ramp import parse_levels
+
+FIELD_TINY = [*TINY, "time.dt0=0.2", "time.dt_min=0.01", "time.t_end=3.0", "output.checkpoint_every=2"]
+SETS = [a for s in FIELD_TINY for a in ("--set", s)]
+
+
+def _rows(path):
+    with open(path / "ramp.csv") as f:
+        return list(csv.DictReader(f))
+
+
+def test_parse_levels():
+    assert parse_levels("0:70e3:10e3") == [0.0, 1e4, 2e4, 3e4, 4e4, 5e4, 6e4, 7e4]
+    assert parse_levels("1e4,2e4") == [1e4, 2e4]
+    for bad in ("1:0:1", "0:1:0", "a:b:c", "-1,2", ""):
+        with pytest.raises(ConfigError, match="--E0"):
+            parse_levels(bad)
+
+
+def test_two_level_ramp_end_to_end(tmp_path):
+    out = tmp_path / "ramp"
+    assert main(["ramp", "cell-case2", "--E0", "0:1e4:1e4", *SETS, "--out", str(out), "--no-progress"]) == 0
+    rows = _rows(out)
+    assert [float(r["E0_V_per_m"]) for r in rows] == [0.0, 1e4]
+    assert float(rows[0]["membrane_dielectric_energy_J"]) == 0.0 and float(rows[1]["membrane_dielectric_energy_J"]) < 0
+    assert (out / "00_E0_0" / "summary.json").is_file() and (out / "01_E0_10000" / "summary.json").is_file()
+    assert "initial.from" not in (out / "00_E0_0" / "config.toml").read_text()
+    assert 'from = "' + str(out / "00_E0_0") + '"' in (out / "01_E0_10000" / "config.toml").read_text()
+    assert (out / "figures" / "montage.png").stat().st_size > 5000
+    # resuming a finished ramp recomputes nothing and gives the same table
+    assert main(["ramp", "cell-case2", "--E0", "0:1e4:1e4", *SETS, "--out", str(out), "--resume", "--no-progress"]) == 0
+    assert _rows(out) == rows
+    # other levels on resume are refused
+    assert main(["ramp", "cell-case2", "--E0", "0:2e4:1e4", *SETS, "--out", str(out), "--resume"]) == 2
+
+
+@pytest.mark.slow
+def test_ramp_killed_in_its_second_level_resumes_to_the_same_table(tmp_path):
+    def cli(out, *extra):
+        args = ["ramp", "cell-case2", "--E0", "0:1e4:1e4", *SETS, "--out", str(out), "--no-progress", *extra]
+        return [sys.executable, "-m", "electrovesicle", *args]
+
+    reference = tmp_path / "reference"
+    subprocess.run(cli(reference), check=True, capture_output=True)
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(cli(out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    history = out / "01_E0_10000" / "history.csv"
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None:
+        if history.is_file() and len(history.read_text().splitlines()) > 4:
+            break
+        time.sleep(0.05)
+    if proc.poll() is None:
+        os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    assert subprocess.run(cli(out, "--resume"), capture_output=True).returncode == 0
+    for got, ref in zip(_rows(out), _rows(reference), strict=True):
+        for key, value in ref.items():
+            if key in ("wall_time_s",):
+                continue
+            try:
+                assert math.isclose(float(got[key]), float(value), rel_tol=1e-8), key
+            except ValueError:
+                assert got[key] == value, key
