@@ -57,7 +57,7 @@ def test_run_writes_a_complete_folder(tmp_path):
     assert float(rows[-1]["time_s"]) == pytest.approx(summary["time"])
     times = [float(r["time_s"]) for r in rows]
     assert times == sorted(times)
-    for name in ("phase_field.png", "contours.png", "histories.png", "phase_field.gif"):
+    for name in ("phase_field.png", "contours.png", "histories.png", "interface_width.png", "phase_field.gif"):
         assert (out / "figures" / name).stat().st_size > 1000
     for name in ("fields.pvd", "state.h5", "contours.h5"):
         assert (out / "fields" / name).is_file()

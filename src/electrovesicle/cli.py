@@ -59,7 +59,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.resume and args.overwrite:
         raise ConfigError("--resume and --overwrite exclude each other")
     result = run(config, out=out, progress=not args.no_progress, overwrite=args.overwrite, resume=args.resume)
-    print(json.dumps({k: result.summary[k] for k in ("status", "steps", "time", "bending_energy_J")}))
+    print(json.dumps({k: result.summary[k] for k in ("status", "steps", "time", "bending_energy_J", "shape_class")}))
     print(f"run folder: {out}")
     return 0 if not result.status.startswith("failed") else EXIT_FAILED_RUN
 
@@ -74,7 +74,8 @@ def _cmd_ramp(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-ramp"
     result = run_ramp(config, levels, out, resume=args.resume, overwrite=args.overwrite, progress=not args.no_progress)
     for E0, summary in zip(result.levels, result.summaries, strict=True):
-        print(json.dumps({"E0_V_per_m": E0, "status": summary["status"], "aspect_ratio": summary["aspect_ratio"]}))
+        keys = ("status", "shape_class", "aspect_ratio")
+        print(json.dumps({"E0_V_per_m": E0, **{k: summary.get(k) for k in keys}}))
     print(f"ramp folder: {out}")
     failed = len(result.levels) < len(levels) or any(str(s["status"]).startswith("failed") for s in result.summaries)
     return EXIT_FAILED_RUN if failed else 0

@@ -19,6 +19,7 @@ from .parameters import Config
 from .problem import PhaseFieldProblem
 from .state_io import load_state_C
 from .stepper import BDFStepper, SolverState
+from .summary import make_summary
 
 if TYPE_CHECKING:
     from .checkpoint import Checkpoint
@@ -172,8 +173,6 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         state=state,
         problem=problem,
     )
-    from .summary import make_summary
-
     result.summary = make_summary(result)
     for obs in observers:
         obs.finalize(context, result)

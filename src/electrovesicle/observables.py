@@ -9,6 +9,7 @@ import numpy as np
 
 from .geometry import contour_geometry, extract_contour, ouyang_residual
 from .problem import PhaseFieldProblem
+from .shape import describe_shape
 
 __all__ = ["Snapshot", "observe", "NEAR_SPHERE_REDUCED_VOLUME", "EV"]
 
@@ -24,7 +25,9 @@ class Snapshot:
     """Observables of one state. ``values`` holds the SI scalars (history.csv columns)."""
 
     values: dict[str, float]
+    shape_class: str
     contour: np.ndarray  # (n, 2) r, z in m
+    widths: np.ndarray  # m, local interface width 1/(sqrt2 |grad C|) at the contour points
     grid_r: np.ndarray  # m
     grid_z: np.ndarray  # m
     C_grid: np.ndarray  # (len(grid_z), len(grid_r))
@@ -47,6 +50,7 @@ def observe(problem: PhaseFieldProblem, u: np.ndarray) -> Snapshot:
     r, z, C = sample_grid(problem, u)
     contour = extract_contour(r, z, C)
     geo = contour_geometry(contour)
+    shape = describe_shape(contour, problem.nd.R0)
     widths = np.array([np.nan])
     if len(contour):
         _, grad = problem.sample(u, contour[:, 0].copy(), contour[:, 1].copy())
@@ -69,6 +73,9 @@ def observe(problem: PhaseFieldProblem, u: np.ndarray) -> Snapshot:
         "surface_tension_N_per_m": f.surface_tension,
         "aspect_ratio": geo.aspect_ratio,
         "centroid_z_m": geo.centroid_z * s.length,
+        "flatness_top": shape.flatness_top,
+        "flatness_bottom": shape.flatness_bottom,
+        "up_down_asymmetry": shape.asymmetry,
         "interface_width_m": float(np.mean(widths)),
         "interface_width_min_m": float(np.min(widths)),
         "interface_width_max_m": float(np.max(widths)),
@@ -80,4 +87,4 @@ def observe(problem: PhaseFieldProblem, u: np.ndarray) -> Snapshot:
             else float("nan")
         ),
     }
-    return Snapshot(values, contour * s.length, r * s.length, z * s.length, C)
+    return Snapshot(values, shape.shape_class, contour * s.length, widths, r * s.length, z * s.length, C)

@@ -31,6 +31,10 @@ __all__ = [
 ]
 
 
+MAX_ELEMENTS_PER_WIDTH = 2.0
+"""mesh.h / phase_field.b may not exceed this (h = 3 b already fails to relax; validation.md)."""
+
+
 class ConfigError(ValueError):
     """A configuration value is missing, unknown or out of its allowed range."""
 
@@ -266,8 +270,11 @@ class Config:
         g, b, h = self.geometry, self.phase_field.b, self.mesh.h
         if b > 0.2 * g.R0:
             raise ConfigError(f"phase_field.b = {b:g} m must be at most 0.2 * geometry.R0 = {0.2 * g.R0:g} m")
-        if h > 4.0 * b:
-            raise ConfigError(f"mesh.h = {h:g} m must be at most 4 * phase_field.b = {4 * b:g} m")
+        if h > MAX_ELEMENTS_PER_WIDTH * b:
+            raise ConfigError(
+                f"mesh.h = {h:g} m must be at most {MAX_ELEMENTS_PER_WIDTH:g} * phase_field.b = "
+                f"{MAX_ELEMENTS_PER_WIDTH * b:g} m (the interface must span about one element)"
+            )
         reach = g.R0 + abs(self.initial.z0) + 4.0 * b
         if g.R0 + 4.0 * b > g.W / 2 or reach > g.L / 2:
             raise ConfigError(

@@ -15,7 +15,7 @@ from matplotlib import animation  # noqa: E402
 
 from .observables import EV  # noqa: E402
 
-__all__ = ["plot_contours", "plot_histories", "plot_phase_field", "save_animation"]
+__all__ = ["plot_contours", "plot_histories", "plot_interface_width", "plot_phase_field", "save_animation"]
 
 UM = 1e6
 CMAP = "RdBu_r"  # the paper's convention: C = +1 red (outside), C = -1 blue (inside)
@@ -60,6 +60,20 @@ def plot_contours(contours: Sequence[tuple[float, np.ndarray]], ax: Any = None) 
     ax.set_ylabel("z (um)")
     if len(contours) <= 8:
         ax.legend(fontsize=7)
+    return ax
+
+
+def plot_interface_width(contour: np.ndarray, widths: np.ndarray, b: float, ax: Any = None) -> Any:
+    """Local interface width along the C = 0 contour (top pole at s = 0) against the nominal b (m)."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 3))
+    if len(contour) > 1 and len(widths) == len(contour):
+        s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(contour, axis=0).T))])
+        ax.plot(s * UM, widths * UM, "-", label="1/(sqrt2 |grad C|)")
+    ax.axhline(b * UM, color="k", ls="--", lw=0.8, label="b")
+    ax.set_xlabel("arc length from the top pole (um)")
+    ax.set_ylabel("interface width (um)")
+    ax.legend(fontsize=7)
     return ax
 
 

@@ -34,6 +34,9 @@ def make_summary(result: Result) -> dict[str, Any]:
         "surface_tension_N_per_m",
         "aspect_ratio",
         "centroid_z_m",
+        "flatness_top",
+        "flatness_bottom",
+        "up_down_asymmetry",
         "ouyang_residual",
         "transmembrane_voltage_top_V",
         "transmembrane_voltage_bottom_V",
@@ -45,6 +48,7 @@ def make_summary(result: Result) -> dict[str, Any]:
     s = result.stats
     summary.update(
         {
+            "shape_class": result.snapshot.shape_class,
             "E0_V_per_m": result.config.field.E0,
             "time": last["time_s"],
             "steps": s.steps,

@@ -1,0 +1,93 @@
+"""Shape descriptors and the shape class of a C = 0 contour (thresholds documented here and in docs/model.md).
+
+Descriptors (lengths in the contour's units, R0 the initial radius):
+- aspect ratio: z-extent / largest diameter;
+- pole flatness: curvature at each pole times R0 (1 for a sphere of radius R0, 0 for a flat face,
+  negative for a dimple), from a least-squares fit z = z_pole - kappa r^2 / 2 over r < POLE_FIT * R0;
+- up-down asymmetry: (V_top - V_bottom) / V with the halves split at the middle of the z-extent;
+- cylindricity: max/min of r over the middle half of the z-extent (1 for a cylinder's side).
+
+Classes, checked in this order: asymmetric (|asymmetry| > ASYMMETRY), sphere (|aspect - 1| < ROUND),
+cylinder (aspect > 1 + ROUND and cylindricity < CYLINDER and aspect > CYLINDER_ASPECT), prolate
+(aspect > 1), drum (aspect < 1 and both poles flatter than FLAT), oblate (otherwise).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["ShapeDescriptors", "describe_shape"]
+
+POLE_FIT = 0.3
+ASYMMETRY = 0.05
+ROUND = 0.05
+FLAT = 0.3
+CYLINDER = 1.1
+CYLINDER_ASPECT = 1.5
+
+
+@dataclass(frozen=True)
+class ShapeDescriptors:
+    aspect_ratio: float
+    flatness_top: float
+    flatness_bottom: float
+    asymmetry: float
+    cylindricity: float
+    shape_class: str
+
+
+def _pole_curvature(r: np.ndarray, z: np.ndarray, reach: float) -> float:
+    """kappa of z = z0 - kappa r^2 / 2 fitted on the first points of a profile that starts at a pole."""
+    beyond = np.nonzero(r >= reach)[0]
+    count = int(beyond[0]) if len(beyond) else len(r)
+    if count < 3:
+        return float("nan")
+    A = np.column_stack([np.ones(count), r[:count] ** 2])
+    coeff, *_ = np.linalg.lstsq(A, z[:count], rcond=None)
+    return float(-2.0 * coeff[1])
+
+
+def _half_volumes(r: np.ndarray, z: np.ndarray, z_mid: float) -> tuple[float, float]:
+    """Volumes of the surface of revolution above and below z_mid (profile ordered top to bottom)."""
+    order = np.argsort(z)
+
+    def volume(lo: float, hi: float) -> float:
+        # the radius as a function of z along the profile (single-valued for the shapes classified here)
+        zz = np.linspace(lo, hi, 401)
+        return float(np.trapezoid(math.pi * np.interp(zz, z[order], r[order]) ** 2, zz))
+
+    return volume(z_mid, float(z.max())), volume(float(z.min()), z_mid)
+
+
+def describe_shape(points: np.ndarray, R0: float) -> ShapeDescriptors:
+    """Descriptors and class of a contour (n, 2) ordered from the top pole to the bottom pole."""
+    nan = float("nan")
+    if len(points) < 5:
+        return ShapeDescriptors(nan, nan, nan, nan, nan, "none")
+    r, z = points[:, 0], points[:, 1]
+    extent = float(z.max() - z.min())
+    aspect = extent / (2.0 * float(r.max()))
+    reach = POLE_FIT * R0
+    top = _pole_curvature(r, z, reach) * R0 if r[0] < reach else nan
+    bottom = -_pole_curvature(r[::-1], z[::-1], reach) * R0 if r[-1] < reach else nan
+    z_mid = 0.5 * (z.max() + z.min())
+    v_top, v_bottom = _half_volumes(r, z, z_mid)
+    asymmetry = (v_top - v_bottom) / (v_top + v_bottom) if v_top + v_bottom > 0 else nan
+    middle = np.abs(z - z_mid) < 0.25 * extent
+    cylindricity = float(r[middle].max() / max(r[middle].min(), 1e-300)) if np.any(middle) else nan
+    if abs(asymmetry) > ASYMMETRY:
+        shape = "asymmetric"
+    elif abs(aspect - 1.0) < ROUND:
+        shape = "sphere"
+    elif aspect > CYLINDER_ASPECT and cylindricity < CYLINDER:
+        shape = "cylinder"
+    elif aspect > 1.0:
+        shape = "prolate"
+    elif top < FLAT and bottom < FLAT:
+        shape = "drum"
+    else:
+        shape = "oblate"
+    return ShapeDescriptors(aspect, top, bottom, asymmetry, cylindricity, shape)
