@@ -1,7 +1,7 @@
-"""The discretized field-free problem: Q2 spaces for C and P, multipliers dp and gamma, residual.
+"""The discretized problem: Q2 spaces for C and P, multipliers dp and gamma, phi if E0 > 0, residual.
 
 This module owns the mesh, the finite element spaces and the weak forms; it knows nothing of
-time-step control or output. Unknown vector u = (C, P, dp, gamma) in solver units.
+time-step control or output. Unknown vector u = (C, P, dp, gamma[, phi]) in solver units.
 The time derivative enters through ``dC/dt = rate * C + history`` where the stepper sets the
 BDF coefficient ``rate`` (a Parameter) and the history GridFunction before each solve.
 """
