@@ -32,3 +32,19 @@ def tiny_config():
 @pytest.fixture
 def coarse_config():
     return apply_overrides(load_preset("cell-case1"), COARSE)
+
+
+def assert_gradient_matches_energy(problem, u, energy, C0, v, eps=1e-5, rel=1e-6):
+    """The static C row of the residual at u (rate 0) dotted with v equals the central difference of energy(C)."""
+    from electrovesicle.stepper import BDFStepper
+
+    stepper = BDFStepper(problem, 1, 1e-9, 10, 0.8)
+    problem.rate.Set(0.0)
+    problem.history.vec[:] = 0.0
+    residual = problem.solution.vec.CreateVector()
+    problem.set_solution(u)
+    stepper.form.Apply(problem.solution.vec, residual)
+    n = len(C0)
+    gradient = float(np.dot(residual.FV().NumPy()[:n], v))
+    fd = (energy(C0 + eps * v) - energy(C0 - eps * v)) / (2 * eps)
+    assert gradient == pytest.approx(fd, rel=rel)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import assert_gradient_matches_energy
 
 from electrovesicle import load_preset
 from electrovesicle.config_io import apply_overrides
@@ -58,16 +59,7 @@ def test_c_row_is_gradient_of_field_energies_at_fixed_phi(case):
     problem.set_solution(u)
     u[n : 2 * n] = problem.project_P(problem.solution.components[0], phi).FV().NumPy()
     assert np.array_equal(u[-len(phi_vec) :], phi_vec)
-    stepper = BDFStepper(problem, 1, 1e-9, 10, 0.8)
-    problem.rate.Set(0.0)
-    problem.history.vec[:] = 0.0
-    residual = problem.solution.vec.CreateVector()
-    problem.set_solution(u)
-    stepper.form.Apply(problem.solution.vec, residual)
-    gradient = float(np.dot(residual.FV().NumPy()[:n], v))
-    eps = 1e-5
-    fd = (energy(C0 + eps * v) - energy(C0 - eps * v)) / (2 * eps)
-    assert gradient == pytest.approx(fd, rel=1e-6)
+    assert_gradient_matches_energy(problem, u, energy, C0, v)
 
 
 def test_energies_have_the_papers_signs_and_e11_breaks_symmetry():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import assert_gradient_matches_energy
 
 from electrovesicle.config_io import apply_overrides
 from electrovesicle.problem import PhaseFieldProblem
@@ -46,16 +47,7 @@ def test_phase_equation_is_gradient_of_discrete_energy(tiny_config):
         return problem.functionals(u).bending_energy / problem.scales.energy / (2 * np.pi)
 
     u = problem.initial_state(C0)
-    stepper = BDFStepper(problem, 1, 1e-9, 10, 0.8)
-    problem.rate.Set(0.0)
-    problem.history.vec[:] = 0.0
-    residual = problem.solution.vec.CreateVector()
-    problem.set_solution(u)
-    stepper.form.Apply(problem.solution.vec, residual)
-    gradient = float(np.dot(residual.FV().NumPy()[:n], v))
-    eps = 1e-5
-    fd = (energy(C0 + eps * v) - energy(C0 - eps * v)) / (2 * eps)
-    assert gradient == pytest.approx(fd, rel=1e-6)
+    assert_gradient_matches_energy(problem, u, energy, C0, v)
 
 
 def test_forms_built_before_the_initial_state_see_its_targets(tiny_config):
