@@ -32,6 +32,6 @@ PRESET_DESCRIPTIONS: dict[str, str] = {
     "cell": "Table 1 Cell column, E0 = 0",
     "vesicle": "Table 1 Vesicle column, E0 = 0",
     "cell-case1": "paper Case I: Cell, E0 = 0, e11 = 0 (Fig 3)",
-    "cell-case2": "paper Case II: Cell, E0 = 10 kV/m, e11 = 0 (Fig 4; needs the electric field)",
-    "cell-case3": "paper Case III: Cell, E0 = 10 kV/m, e11 = 1e-10 C/m (Fig 5; needs the electric field)",
+    "cell-case2": "paper Case II: Cell, E0 = 10 kV/m, e11 = 0 (Fig 4)",
+    "cell-case3": "paper Case III: Cell, E0 = 10 kV/m, e11 = 1e-10 C/m (Fig 5; known flexo defect)",
 }
