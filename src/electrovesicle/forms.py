@@ -14,7 +14,6 @@ from typing import Any
 __all__ = [
     "alpha3",
     "area_density",
-    "area_density_bulk",
     "bending_energy_density",
     "bending_reaction",
     "gamma3",
@@ -63,11 +62,6 @@ def volume_density(C: CF) -> CF:
 def area_density(grad_C: CF, b: float) -> CF:
     """Area density (3 b / (2 sqrt2)) |grad C|^2, the gradient form of eq (26) (used in L_2, eq 28)."""
     return 3.0 * b / (2.0 * SQRT2) * (grad_C * grad_C)
-
-
-def area_density_bulk(C: CF, b: float) -> CF:
-    """Area density (3 / (4 sqrt2 b)) (1 - C^2)^2, the bulk form of eq (26)."""
-    return 3.0 / (4.0 * SQRT2 * b) * (1.0 - C * C) ** 2
 
 
 def p_equation(C: CF, P: CF, grad_C: CF, q: CF, grad_q: CF, k: float, b: float, c0: float) -> CF:

@@ -39,7 +39,7 @@ def sample_grid(problem: PhaseFieldProblem, u: np.ndarray) -> tuple[np.ndarray, 
     r = np.linspace(0.0, box.half_width, SAMPLES_PER_ELEMENT * box.nr + 1)
     z = np.linspace(-box.half_height, box.half_height, SAMPLES_PER_ELEMENT * box.nz + 1)
     rr, zz = np.meshgrid(r, z)
-    C, _ = problem.sample(u, rr.ravel(), zz.ravel())
+    C, _ = problem.sample(u, rr.ravel(), zz.ravel(), gradient=False)
     return r, z, C.reshape(rr.shape)
 
 
@@ -54,6 +54,7 @@ def observe(problem: PhaseFieldProblem, u: np.ndarray) -> Snapshot:
     widths = np.array([np.nan])
     if len(contour):
         _, grad = problem.sample(u, contour[:, 0].copy(), contour[:, 1].copy())
+        assert grad is not None
         widths = 1.0 / (math.sqrt(2.0) * np.maximum(grad, 1e-300)) * s.length
     radius = math.sqrt(geo.area / (4.0 * math.pi)) * s.length
     membrane = problem.config.membrane

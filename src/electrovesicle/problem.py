@@ -233,12 +233,6 @@ class PhaseFieldProblem:
         top, bottom = transmembrane_voltages(C, phi, self.mesh, self.nd.half_height)
         return top * self.scales.potential, bottom * self.scales.potential
 
-    def bulk_area(self, u: np.ndarray) -> float:
-        """Area from the bulk form of eq (26), m^2 (a check on the interface profile)."""
-        self.set_solution(u)
-        C = self.solution.components[0]
-        return self.integrate(forms.area_density_bulk(C, self.nd.b) * TWO_PI * self.r) * self.scales.area
-
     def sample_potential(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> np.ndarray:
         """phi (V) at points (r, z) in um; zeros without field."""
         if not self.field_on:
@@ -246,11 +240,13 @@ class PhaseFieldProblem:
         self.set_solution(u)
         return self.solution.components[4](self.mesh(r, z)).ravel() * self.scales.potential
 
-    def sample(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """C and |grad C| (1/um) at points (r, z) in um (flat arrays)."""
+    def sample(
+        self, u: np.ndarray, r: np.ndarray, z: np.ndarray, gradient: bool = True
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """C and (if ``gradient``) |grad C| (1/um) at points (r, z) in um (flat arrays)."""
         self.set_solution(u)
         C = self.solution.components[0]
         pts = self.mesh(r, z)
         values = C(pts).ravel()
-        grads = ng.Norm(ng.grad(C))(pts).ravel()
+        grads = ng.Norm(ng.grad(C))(pts).ravel() if gradient else None
         return values, grads
