@@ -1,16 +1,18 @@
 """Benchmark: cell-case1 from the initial sphere to equilibrium on the paper mesh (40 x 80 Q2).
 
 Prints wall time, steps, rejections, Newton iterations, factorizations and peak memory for each
-Newton mode requested, side by side, and the differences of the equilibrium observables against the
-first mode (the reference). Run: ``python benchmarks/case1.py [--newton full chord] [--set k=v ...]``.
+scheme requested, side by side, and the differences of the equilibrium observables against the
+first mode (the reference). Run: ``python benchmarks/case1.py [--scheme reference fast] [--set k=v ...]``.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import sys
+import time
 
 import electrovesicle as ev
 from electrovesicle.config_io import apply_overrides
@@ -27,20 +29,24 @@ COMPARED = (
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--newton", nargs="+", default=["chord"], choices=["full", "chord"])
+    parser.add_argument("--scheme", nargs="+", default=["reference", "fast"], choices=["reference", "paper", "fast"])
     parser.add_argument("--set", dest="overrides", action="append", default=[])
     args = parser.parse_args()
     rows = []
-    for mode in args.newton:
-        config = apply_overrides(ev.load_preset("cell-case1"), [*args.overrides, f"time.newton={mode}"])
+    for mode in args.scheme:
+        config = apply_overrides(ev.load_preset("cell-case1"), [*args.overrides, f"time.scheme={mode}"])
+        cpu_before = time.process_time()
         result = ev.run(config)
+        cpu = time.process_time() - cpu_before
         s = result.stats
         rows.append((mode, result))
         print(
             json.dumps(
                 {
-                    "newton": mode,
+                    "scheme": mode,
                     "wall_time_s": round(s.wall_time_s, 2),
+                    "cpu_time_s": round(cpu, 2),
+                    "load_average_1min": round(os.getloadavg()[0], 2),
                     "steps": s.steps,
                     "rejected": s.rejected_steps,
                     "newton_iterations": s.newton_iterations,

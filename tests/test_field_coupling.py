@@ -33,7 +33,7 @@ def test_jacobian_with_field_matches_finite_difference(case):
 
 @pytest.mark.parametrize("case", ["cell-case2", "cell-case3"])
 def test_c_row_is_gradient_of_field_energies_at_fixed_phi(case):
-    """C row (static part) = d/dC of F_bm + F_fm + F_dm + F_de at fixed phi, W = P_h(C, phi) (finite differences)."""
+    """C row (static part) = d/dC of F_bm + F_fm + F_dm + F_de at fixed phi, P = P_h(C), S = Pi(s) (FD)."""
     problem = _problem(case, ["constraints.volume=free", "constraints.area=free"])
     u0 = problem.initial_state()
     n = problem.n_scalar
@@ -44,21 +44,26 @@ def test_c_row_is_gradient_of_field_energies_at_fixed_phi(case):
     phi = problem.solution.components[4]
     phi_vec = np.array(phi.vec.FV().NumPy())
 
-    def energy(C):
+    def consistent(C):
         u = u0.copy()
         u[:n] = C
         problem.set_solution(u)
-        u[n : 2 * n] = problem.project_P(problem.solution.components[0], phi).FV().NumPy()
-        f = problem.functionals(u)
+        C_gf = problem.solution.components[0]
+        u[n : 2 * n] = problem.project_P(C_gf).FV().NumPy()
+        if problem.flexoelectric:
+            u[-n:] = problem.project_S(C_gf, phi).FV().NumPy()
+        return u
+
+    def energy(C):
+        f = problem.functionals(consistent(C))
         total = f.bending_energy + f.flexoelectric_energy + f.membrane_dielectric_energy
         total += f.electrolyte_dielectric_energy
         return total / problem.scales.energy / (2 * np.pi)
 
-    u = u0.copy()
-    u[:n] = C0
+    u = consistent(C0)
+    assert problem.flexoelectric == (case == "cell-case3")
     problem.set_solution(u)
-    u[n : 2 * n] = problem.project_P(problem.solution.components[0], phi).FV().NumPy()
-    assert np.array_equal(u[-len(phi_vec) :], phi_vec)
+    assert np.array_equal(problem.solution.components[4].vec.FV().NumPy(), phi_vec)
     assert_gradient_matches_energy(problem, u, energy, C0, v)
 
 
@@ -92,3 +97,14 @@ def test_energies_have_the_papers_signs_and_e11_breaks_symmetry():
             assert asymmetry < 1e-10
     top, bottom = p2.transmembrane_voltages(u2)
     assert top > 0 > bottom and top == pytest.approx(-bottom, rel=1e-8)
+
+
+def test_flexoelectric_energy_of_the_symmetric_sphere_vanishes():
+    """Regression (validation.md §7): eq (20) is odd in z for the initial sphere, so F_fm = 0 on the paper mesh.
+
+    The former beta_3-in-P form gave -31.9 eV here.
+    """
+    problem = PhaseFieldProblem(load_preset("cell-case3"))
+    f = problem.functionals(problem.initial_state())
+    assert abs(f.flexoelectric_energy) < 1e-9 * f.bending_energy
+    assert f.membrane_dielectric_energy < 0

@@ -13,7 +13,8 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from .controller import PaperController
+from .controller import ErrorController, PaperController
+from .linear_solver import RefreshPolicy, resolve_solver
 from .observables import Snapshot, observe
 from .parameters import Config
 from .problem import PhaseFieldProblem
@@ -24,7 +25,7 @@ from .summary import make_summary
 if TYPE_CHECKING:
     from .checkpoint import Checkpoint
 
-__all__ = ["Context", "Observer", "Result", "RunStats", "simulate"]
+__all__ = ["Context", "Observer", "Result", "RunStats", "make_scheme", "simulate"]
 
 log = logging.getLogger(__name__)
 
@@ -86,6 +87,24 @@ def _record(snapshot: Snapshot, t: float, dt: float, stats: RunStats, iterations
     }
 
 
+def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController | ErrorController]:
+    """The stepper and step controller of ``time.scheme`` (see :class:`TimeControl`).
+
+    reference: paper estimate and rule, full Newton, UMFPACK; paper: the same with one factorization
+    per solve; fast: predictor estimate, elementary controller, factorization kept across solves and steps.
+    """
+    tc, nd = problem.config.time, problem.nd
+    args = (problem, tc.order, tc.newton_tol, tc.newton_max_iter, tc.shrink)
+    paper_rule = PaperController(tc.rtol, tc.grow_below, tc.grow, tc.shrink, nd.dt_min, nd.dt_max)
+    if tc.scheme == "reference":
+        return BDFStepper(*args, "paper", RefreshPolicy(every_iteration=True), "umfpack"), paper_rule
+    solver = resolve_solver(tc.linear_solver)
+    if tc.scheme == "paper":
+        return BDFStepper(*args, "paper", RefreshPolicy(per_solve=True), solver), paper_rule
+    stepper = BDFStepper(*args, "predictor", RefreshPolicy(per_solve=False), solver)
+    return stepper, ErrorController(tc.rtol, tc.safety, tc.max_growth, tc.shrink, nd.dt_min, nd.dt_max)
+
+
 def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpoint | None = None) -> Result:
     """Run the gradient flow from the configured initial state to equilibrium or t_end.
 
@@ -100,7 +119,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     observers = list(observers or [])
     start = time.perf_counter()
     problem = PhaseFieldProblem(config)
-    tc, nd, tau = config.time, problem.nd, problem.scales.time
+    nd, tau = problem.nd, problem.scales.time
     if resume is None:
         C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None
         state = SolverState(0.0, problem.initial_state(C0))
@@ -116,8 +135,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         )
         snapshot = observe(problem, state.u)
     wall_before = stats.wall_time_s
-    stepper = BDFStepper(problem, tc.order, tc.newton_tol, tc.newton_max_iter, tc.shrink, tc.newton)
-    controller = PaperController(tc.rtol, tc.grow_below, tc.grow, tc.shrink, nd.dt_min, nd.dt_max)
+    stepper, controller = make_scheme(problem)
     for obs in observers:
         obs.initialize(context)
     status, converged = "", False
@@ -136,7 +154,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
             outcome = stepper.step(state, attempt)
             stats.newton_iterations += outcome.newton_iterations
             stats.factorizations += outcome.factorizations
-            decision = controller.decide(outcome.error, attempt, outcome.converged)
+            decision = controller.decide(outcome.error, attempt, outcome.converged, outcome.order)
             if not decision.accept:
                 stats.rejected_steps += 1
                 log.debug("rejected dt=%.3g s (error %.2e, %s)", attempt * tau, outcome.error, outcome.reason)

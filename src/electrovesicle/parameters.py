@@ -213,17 +213,31 @@ class TimeControl(_Section):
     t_end: float = _p(2.0e4, "s", "end time if equilibrium is not reached first", lo=0)
     equilibrium_tol: float = _p(1.0e-7, "1/s", "stop when |dF/dt| / |F| falls below this", lo=0)
     order: int = _p(2, "-", "BDF order (1 or 2)", lo=1, hi=2, lo_open=False)
-    rtol: float = _p(1.0e-3, "-", "accept a step if max |C(dt) - C(0.8 dt)| / max |C| is at most this", lo=0)
-    grow_below: float = _p(5.0e-4, "-", "grow the step if the error is below this", lo=0)
-    grow: float = _p(1.2, "-", "step growth factor", lo=1.0)
-    shrink: float = _p(0.8, "-", "step reduction factor after a rejection", lo=0, hi=1.0)
-    newton: str = _p(
-        "chord",
+    rtol: float = _p(
+        1.0e-3,
         "-",
-        "full: fresh Jacobian every Newton iteration (reference path); chord: one factorization per "
-        "solve, refreshed when convergence slows (same tolerance)",
-        choices=("chord", "full"),
+        "accept a step if its error estimate (max over vertices of |C error| / max |C|) is at most this",
+        lo=0,
     )
+    scheme: str = _p(
+        "fast",
+        "-",
+        "fast: one solve per step, predictor (Milne) error estimate, factorization reused across steps; "
+        "paper: the paper's dt vs 0.8 dt estimate and step rule, one factorization per solve; reference: "
+        "the paper's estimate and rule with full Newton (fresh Jacobian every iteration, UMFPACK)",
+        choices=("fast", "paper", "reference"),
+    )
+    linear_solver: str = _p(
+        "auto",
+        "-",
+        "sparse direct solver of the fast and paper schemes: auto (pardiso if MKL is installed, else umfpack)",
+        choices=("auto", "umfpack", "pardiso"),
+    )
+    grow_below: float = _p(5.0e-4, "-", "paper rule: grow the step if the error is below this", lo=0)
+    grow: float = _p(1.2, "-", "paper rule: step growth factor", lo=1.0)
+    shrink: float = _p(0.8, "-", "paper rule: step reduction after a rejection (and the comparison step)", lo=0, hi=1.0)
+    safety: float = _p(0.9, "-", "fast scheme: next dt = dt * safety * (rtol / error)^(1/(order+1))", lo=0, hi=1.0)
+    max_growth: float = _p(2.0, "-", "fast scheme: largest step growth factor per step", lo=1.0)
     newton_tol: float = _p(1.0e-9, "-", "Newton stops when max |update| of C is below", lo=0)
     newton_max_iter: int = _p(12, "-", "Newton iterations before the step is rejected", lo=1, lo_open=False)
 

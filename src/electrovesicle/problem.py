@@ -1,7 +1,8 @@
 """The discretized problem: Q2 spaces for C and P, multipliers dp and gamma, phi if E0 > 0, residual.
 
 This module owns the mesh, the finite element spaces and the weak forms; it knows nothing of
-time-step control or output. Unknown vector u = (C, P, dp, gamma[, phi]) in solver units.
+time-step control or output. Unknown vector u = (C, P, dp, gamma[, phi[, S]]) in solver units, with
+S = Pi(grad phi . grad C) the flexoelectric mixed variable (only when E0 > 0 and e11 != 0).
 The time derivative enters through ``dC/dt = rate * C + history`` where the stepper sets the
 BDF coefficient ``rate`` (a Parameter) and the history GridFunction before each solve.
 """
@@ -65,7 +66,10 @@ class PhaseFieldProblem:
             self.potential = PotentialSolver(
                 self.mesh, self.nd.half_height, Conductivities(media.sigma_i, config.membrane.sigma_m, media.sigma_o)
             )
-            components.append(self.potential.space)  # phi, last: (C, P, dp, gamma) keep their offsets
+            components.append(self.potential.space)  # phi, after (C, P, dp, gamma): they keep their offsets
+        self.flexoelectric = self.electric is not None and self.electric.flexoelectric
+        if self.flexoelectric:
+            components.append(self.scalar_space)  # S, in P's space (the adjoint needs the same space)
         self.space = ng.FESpace(components)
         self.solution = ng.GridFunction(self.space)
         self.history = ng.GridFunction(self.scalar_space)
@@ -134,12 +138,13 @@ class PhaseFieldProblem:
             self._impose_outer_value(gC)
         else:
             gC.vec.FV().NumPy()[:] = C_vector
-        phi = None
         if self.field_on:
             phi = self.potential.solve(gC, self.nd.E0)
             self.solution.components[4].vec.data = phi.vec
+            if self.flexoelectric:
+                self.solution.components[5].vec.data = self.project_S(gC, phi)
         self.solution.components[1].vec[:] = 0.0
-        self.solution.components[1].vec.data = self.project_P(gC, phi)
+        self.solution.components[1].vec.data = self.project_P(gC)
         self.solution.components[2].vec[:] = 0.0
         self.solution.components[3].vec[:] = 0.0
         u = self.get_solution()
@@ -155,18 +160,24 @@ class PhaseFieldProblem:
         fixed = ~np.array(self.scalar_space.FreeDofs(), dtype=bool)
         gC.vec.FV().NumPy()[fixed] = one.vec.FV().NumPy()[fixed]
 
-    def project_P(self, C: ng.GridFunction, phi: ng.GridFunction | None = None) -> ng.BaseVector:
-        """Discrete P of a given C: (P, q) = (beta_3 . grad C + gamma_3, q) - alpha_3 (grad C, grad q) (eq 32)."""
-        P, q = self.scalar_space.TnT()
-        mass = ng.BilinearForm(P * q * self.r * self.dx).Assemble()
-        b, c0 = self.nd.b, self.nd.c0
-        source = forms.gamma3(C, 1.0, b, c0)
-        if phi is not None and self.electric is not None:
-            source = source + self.electric.flexo_shift(ng.grad(C), ng.grad(phi))
-        rhs = ng.LinearForm((source * q - forms.alpha3(1.0, b) * ng.grad(C) * ng.grad(q)) * self.r * self.dx).Assemble()
+    def _project(self, source: ng.CoefficientFunction, flux: ng.CoefficientFunction | None = None) -> ng.BaseVector:
+        """L2(r) projection onto the scalar space with zero box values: (X, q) = (source, q) - (flux, grad q)."""
+        X, q = self.scalar_space.TnT()
+        mass = ng.BilinearForm(X * q * self.r * self.dx).Assemble()
+        integrand = source * q if flux is None else source * q - flux * ng.grad(q)
+        rhs = ng.LinearForm(integrand * self.r * self.dx).Assemble()
         out = rhs.vec.CreateVector()
         out.data = mass.mat.Inverse(self.scalar_space.FreeDofs(), inverse="umfpack") * rhs.vec
         return out
+
+    def project_P(self, C: ng.GridFunction) -> ng.BaseVector:
+        """Discrete P of a given C: (P, q) = (gamma_3, q) - alpha_3 (grad C, grad q) (eq 32)."""
+        b, c0 = self.nd.b, self.nd.c0
+        return self._project(forms.gamma3(C, 1.0, b, c0), forms.alpha3(1.0, b) * ng.grad(C))
+
+    def project_S(self, C: ng.GridFunction, phi: ng.GridFunction) -> ng.BaseVector:
+        """Discrete S of a given C and phi: (S, q) = (grad phi . grad C, q)."""
+        return self._project(ng.grad(phi) * ng.grad(C))
 
     # ------------------------------------------------------------------ residual
     def residual_form(self) -> ng.BilinearForm:
@@ -181,8 +192,10 @@ class PhaseFieldProblem:
         a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
         if self.electric is not None:
             grad_phi, grad_w = ng.grad(field[0]), ng.grad(field_test[0])
-            a += self.electric.c_row(C, P, grad_phi, v, ng.grad(v)) * r * dx
-            a += self.electric.p_row(ng.grad(C), grad_phi, q) * r * dx
+            S = field[1] if self.flexoelectric else None
+            a += self.electric.c_row(C, P, S, grad_phi, v, ng.grad(v)) * r * dx
+            if S is not None:
+                a += self.electric.projection_row(S, ng.grad(C), grad_phi, field_test[1]) * r * dx
             a += self.electric.phi_row(C, grad_phi, grad_w) * r * conduction_measure()
         volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
         mode = config.constraints.volume

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import ngsolve as ng
 import numpy as np
 
+from .linear_solver import JacobianCache, RefreshPolicy, parallel_section
 from .problem import PhaseFieldProblem
 
 __all__ = ["BDFStepper", "SolverState", "StepOutcome", "bdf_coefficients"]
@@ -39,6 +40,7 @@ class StepOutcome:
     newton_iterations: int = 0
     factorizations: int = 0
     reason: str = ""
+    order: int = 1  # order of the error estimate (the controller's exponent is 1 / (order + 1))
 
 
 @dataclass
@@ -68,20 +70,25 @@ def bdf_coefficients(dt: float, past_steps: list[float], order: int) -> list[flo
 
 
 class BDFStepper:
-    """BDF-1/2 with Newton; the error estimate is the paper's dt vs 0.8 dt comparison (§5.1).
+    """Variable-step BDF-1/2 with Newton and one of two error estimates.
+
+    Error estimates (max over vertices of |C error| divided by max |C|):
+
+    - ``"paper"`` (§5.1): solve with dt and with ``shrink * dt`` and compare (two solves per step);
+    - ``"predictor"``: Milne's device, one solve per step: the polynomial predictor through the last
+      ``order + 1`` accepted states gives ``err = dt / (t_new - t_oldest) * (C - C_predicted)``; the
+      first step (no history) uses the paper's comparison.
 
     Args:
         problem: the discretized problem.
         order: BDF order (1 or 2).
         newton_tol: Newton stops when max |delta C| is below this.
         newton_max_iter: iterations before the solve counts as failed.
-        shrink: the comparison step is ``shrink * dt`` (paper: 0.8).
-        newton: "full" (fresh Jacobian and factorization every iteration: the reference path) or
-            "chord" (one factorization per solve, refreshed when an iteration contracts by less than
-            ``CHORD_CONTRACTION``); both stop at the same tolerance.
+        shrink: the comparison step of the paper estimate is ``shrink * dt`` (paper: 0.8).
+        estimate: "paper" or "predictor".
+        policy: when the Jacobian is refreshed (:class:`RefreshPolicy`; default chord Newton per solve).
+        solver: NGSolve sparse direct solver ("umfpack" or "pardiso").
     """
-
-    CHORD_CONTRACTION = 0.3
 
     def __init__(
         self,
@@ -90,18 +97,26 @@ class BDFStepper:
         newton_tol: float,
         newton_max_iter: int,
         shrink: float,
-        newton: str = "full",
+        estimate: str = "paper",
+        policy: RefreshPolicy | None = None,
+        solver: str = "umfpack",
     ) -> None:
         self.problem = problem
-        self.newton = newton
         self.order = order
         self.newton_tol = newton_tol
         self.newton_max_iter = newton_max_iter
         self.shrink = shrink
+        self.estimate = estimate
         self.form = problem.residual_form()
         self.freedofs = problem.space.FreeDofs()
+        self.jacobian = JacobianCache(self.form, self.freedofs, solver, policy or RefreshPolicy())
         self._residual = problem.solution.vec.CreateVector()
         self._update = problem.solution.vec.CreateVector()
+
+    @property
+    def kept_states(self) -> int:
+        """Earlier accepted states a :class:`SolverState` must carry (BDF history plus predictor)."""
+        return self.order if self.estimate == "predictor" else self.order - 1
 
     def _prepare(self, state: SolverState, dt: float) -> np.ndarray:
         """Set the BDF coefficients and history for a step of size dt; return the predictor."""
@@ -115,45 +130,45 @@ class BDFStepper:
             hist += a * u[: p.n_scalar]
         p.rate.Set(coeffs[0])
         p.history.vec.FV().NumPy()[:] = hist
-        if past_steps:
-            return state.u + (dt / past_steps[0]) * (state.u - state.previous[0][1])
-        return state.u.copy()
+        return extrapolate(times, states, state.t + dt)
 
     def solve(self, state: SolverState, dt: float) -> tuple[np.ndarray, NewtonStats]:
-        """One implicit step of size dt by full Newton (fresh Jacobian each iteration)."""
+        """One implicit step of size dt by Newton; the Jacobian is refreshed as the policy says."""
         p = self.problem
         guess = self._prepare(state, dt)
+        rate = float(p.rate.Get())
         p.set_solution(guess)
         vec = p.solution.vec
         stats = NewtonStats()
         n = p.n_scalar
-        inverse = None
         size = np.inf
-        for _ in range(self.newton_max_iter):
-            self.form.Apply(vec, self._residual)
-            res = self._residual.FV().NumPy()
-            if not np.all(np.isfinite(res)):
-                stats.reason = "non-finite residual"
-                return vec.FV().NumPy().copy(), stats
-            slow = len(stats.history) >= 2 and stats.history[-1] > self.CHORD_CONTRACTION * stats.history[-2]
-            if inverse is None or self.newton == "full" or slow:
-                self.form.AssembleLinearization(vec)
-                inverse = self.form.mat.Inverse(self.freedofs, inverse="umfpack")
-                stats.factorizations += 1
-            self._update.data = inverse * self._residual
-            vec.data -= self._update
-            stats.iterations += 1
-            du = self._update.FV().NumPy()
-            if not np.all(np.isfinite(du)):
-                stats.reason = "non-finite Newton update"
-                return vec.FV().NumPy().copy(), stats
-            size = float(np.max(np.abs(du[:n])))
-            stats.history.append(size)
-            if size <= self.newton_tol:
-                stats.converged = True
-                break
-        else:
-            stats.reason = f"Newton did not converge in {self.newton_max_iter} iterations (last |dC| {size:.2e})"
+        before = self.jacobian.factorizations
+        with parallel_section():
+            for k in range(self.newton_max_iter):
+                self.form.Apply(vec, self._residual)
+                res = self._residual.FV().NumPy()
+                if not np.all(np.isfinite(res)):
+                    stats.reason = "non-finite residual"
+                    break
+                if self.jacobian.needs_refresh(rate, stats.history, self.newton_tol, self.newton_max_iter - k):
+                    self.jacobian.refresh(vec, rate)
+                self._update.data = self.jacobian.inverse * self._residual
+                vec.data -= self._update
+                stats.iterations += 1
+                du = self._update.FV().NumPy()
+                if not np.all(np.isfinite(du)):
+                    stats.reason = "non-finite Newton update"
+                    break
+                size = float(np.max(np.abs(du[:n])))
+                stats.history.append(size)
+                if self.jacobian.converged(stats.history, self.newton_tol):
+                    stats.converged = True
+                    break
+            else:
+                stats.reason = f"Newton did not converge in {self.newton_max_iter} iterations (last |dC| {size:.2e})"
+        stats.factorizations = self.jacobian.factorizations - before
+        if not stats.converged:
+            self.jacobian.invalidate()
         return vec.FV().NumPy().copy(), stats
 
     def _guarded_solve(self, state: SolverState, dt: float) -> tuple[np.ndarray | None, NewtonStats]:
@@ -162,35 +177,58 @@ class BDFStepper:
             return self.solve(state, dt)
         except (RuntimeError, ArithmeticError, np.linalg.LinAlgError) as err:
             log.warning("solve failed at dt=%.3g: %s", dt, err)
+            self.jacobian.invalidate()
             return None, NewtonStats(reason=f"solver error: {err}")
 
+    def _advance(self, state: SolverState, dt: float, u: np.ndarray) -> SolverState:
+        keep = self.kept_states
+        previous = ((state.t, state.u),) + state.previous[: keep - 1] if keep else ()
+        return SolverState(t=state.t + dt, u=u, previous=previous)
+
+    def _relative_max(self, difference: np.ndarray, u: np.ndarray) -> float:
+        scale = max(float(np.max(np.abs(self.problem.nodal_C(u)))), 1e-300)
+        return float(np.max(np.abs(self.problem.nodal_C(difference)))) / scale
+
     def step(self, state: SolverState, dt: float) -> StepOutcome:
-        """Advance by dt; error = max |C(dt) - C(shrink dt)| / max |C(dt)| over the vertices."""
+        """Advance by dt; the outcome carries the error estimate and the order it is of."""
         u_full, full = self._guarded_solve(state, dt)
         iterations, factorizations = full.iterations, full.factorizations
         if not full.converged or u_full is None:
             return StepOutcome(None, np.inf, False, iterations, factorizations, full.reason)
+        if self.estimate == "predictor" and state.previous:
+            used = state.previous[: self.order]
+            t_oldest = used[-1][0]
+            predicted = extrapolate([state.t] + [t for t, _ in used], [state.u] + [u for _, u in used], state.t + dt)
+            error = dt / (state.t + dt - t_oldest) * self._relative_max(u_full - predicted, u_full)
+            order = min(self.order, len(used))
+            return StepOutcome(self._advance(state, dt, u_full), error, True, iterations, factorizations, order=order)
         u_short, short = self._guarded_solve(state, self.shrink * dt)
         iterations += short.iterations
         factorizations += short.factorizations
         if not short.converged or u_short is None:
             return StepOutcome(None, np.inf, False, iterations, factorizations, short.reason)
-        C_full, C_short = self.problem.nodal_C(u_full), self.problem.nodal_C(u_short)
-        scale = max(float(np.max(np.abs(C_full))), 1e-300)
-        error = float(np.max(np.abs(C_full - C_short))) / scale
-        keep = max(self.order - 1, 0)
-        previous = ((state.t, state.u),) + state.previous[: keep - 1] if keep else ()
-        new = SolverState(t=state.t + dt, u=u_full, previous=previous)
-        return StepOutcome(new, error, True, iterations, factorizations)
+        error = self._relative_max(u_full - u_short, u_full)
+        order = min(self.order, len(state.previous) + 1)
+        return StepOutcome(self._advance(state, dt, u_full), error, True, iterations, factorizations, order=order)
 
     def fixed_step(self, state: SolverState, dt: float) -> StepOutcome:
         """Advance by dt with one solve and no error estimate (for order studies)."""
         u, stats = self.solve(state, dt)
-        keep = max(self.order - 1, 0)
-        previous = ((state.t, state.u),) + state.previous[: keep - 1] if keep else ()
         if not stats.converged:
             return StepOutcome(None, np.inf, False, stats.iterations, stats.factorizations, stats.reason)
-        return StepOutcome(SolverState(state.t + dt, u, previous), 0.0, True, stats.iterations, stats.factorizations)
+        return StepOutcome(self._advance(state, dt, u), 0.0, True, stats.iterations, stats.factorizations)
+
+
+def extrapolate(times: list[float], states: list[np.ndarray], t: float) -> np.ndarray:
+    """Lagrange polynomial through (times[i], states[i]) evaluated at t (a copy of states[0] if one point)."""
+    out = np.zeros_like(states[0])
+    for i, (ti, ui) in enumerate(zip(times, states, strict=True)):
+        weight = 1.0
+        for j, tj in enumerate(times):
+            if j != i:
+                weight *= (t - tj) / (ti - tj)
+        out += weight * ui
+    return out
 
 
 def linearization_check(

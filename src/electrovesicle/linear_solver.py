@@ -1,0 +1,163 @@
+"""Sparse direct factorizations of the Newton matrix, and when to refresh them.
+
+The Jacobian of one implicit step is ``rate * M + K(u)`` (M the C mass term, K the linearized
+static rows). :class:`JacobianCache` assembles and factors it on demand and says whether a kept
+factorization may serve the next iteration: the stepper asks ``needs_refresh`` and reports each
+iteration's contraction. Knows nothing of time-step control.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import logging
+import os
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import ngsolve as ng
+
+__all__ = ["JacobianCache", "RefreshPolicy", "available_solvers", "parallel_section", "resolve_solver", "threads"]
+
+log = logging.getLogger(__name__)
+
+
+THREADS_ENV = "ELECTROVESICLE_THREADS"
+
+
+def threads() -> int:
+    """Threads for NGSolve's assembly (env ``ELECTROVESICLE_THREADS``; default: all cores)."""
+    value = os.environ.get(THREADS_ENV, "")
+    return max(1, int(value)) if value.strip().isdigit() else max(1, os.cpu_count() or 1)
+
+
+@contextlib.contextmanager
+def parallel_section() -> Iterator[None]:
+    """NGSolve's TaskManager with :func:`threads` threads (a no-op for one thread)."""
+    n = threads()
+    if n == 1:
+        yield
+        return
+    ng.SetNumThreads(n)
+    with ng.TaskManager():
+        yield
+
+
+@functools.cache
+def _pardiso_works() -> bool:
+    """True if NGSolve can load MKL's PARDISO (the ``mkl`` wheel); probed once on a 1x1 system."""
+    from ngsolve.meshes import MakeStructured2DMesh
+
+    mesh = MakeStructured2DMesh(nx=1, ny=1)
+    space = ng.H1(mesh, order=1)
+    u, v = space.TnT()
+    form = ng.BilinearForm(u * v * ng.dx).Assemble()
+    try:
+        form.mat.Inverse(space.FreeDofs(), inverse="pardiso")
+    except Exception as err:  # NGSolve raises a plain Exception when MKL is missing
+        log.debug("pardiso unavailable: %s", err)
+        return False
+    return True
+
+
+def available_solvers() -> list[str]:
+    """Sparse direct solvers usable here, fastest first."""
+    return (["pardiso"] if _pardiso_works() else []) + ["umfpack"]
+
+
+def resolve_solver(name: str) -> str:
+    """Map a ``time.linear_solver`` value to an NGSolve inverse type.
+
+    Raises:
+        RuntimeError: pardiso was asked for explicitly and MKL is not installed.
+    """
+    if name == "auto":
+        return available_solvers()[0]
+    if name == "pardiso" and not _pardiso_works():
+        raise RuntimeError("time.linear_solver = 'pardiso' needs MKL: pip install mkl (or use 'auto' / 'umfpack')")
+    return name
+
+
+@dataclass
+class RefreshPolicy:
+    """When a kept factorization must be replaced.
+
+    Attributes:
+        every_iteration: fresh Jacobian at every Newton iteration (the reference path).
+        per_solve: a new factorization at the start of every implicit solve (chord Newton).
+        contraction: refresh when an iteration reduces the update by less than this factor.
+        rate_change: refresh when the BDF rate differs from the factored one by more than this (relative).
+    """
+
+    every_iteration: bool = False
+    per_solve: bool = True
+    contraction: float = 0.3
+    rate_change: float = 0.5
+
+
+class JacobianCache:
+    """Assemble, factor and keep the Newton matrix of a residual form.
+
+    Args:
+        form: the residual form (its ``AssembleLinearization`` gives the Jacobian).
+        freedofs: free degrees of freedom.
+        solver: NGSolve inverse type ("umfpack" or "pardiso").
+        policy: refresh rules.
+    """
+
+    def __init__(self, form: ng.BilinearForm, freedofs: Any, solver: str, policy: RefreshPolicy) -> None:
+        self.form = form
+        self.freedofs = freedofs
+        self.solver = solver
+        self.policy = policy
+        self.inverse: Any = None
+        self.factored_rate = 0.0
+        self.factorizations = 0
+
+    def invalidate(self) -> None:
+        """Drop the kept factorization (e.g. after a failed solve)."""
+        self.inverse = None
+
+    def needs_refresh(self, rate: float, history: list[float], tol: float, remaining: int) -> bool:
+        """Whether to assemble and factor before this Newton iteration.
+
+        Args:
+            rate: current BDF coefficient of C (1/time).
+            history: max |delta C| of the solve's earlier iterations (empty at its first iteration).
+            tol: the Newton tolerance.
+            remaining: iterations left in this solve, this one included.
+        """
+        p = self.policy
+        if self.inverse is None or p.every_iteration or (p.per_solve and not history):
+            return True
+        if abs(rate - self.factored_rate) > p.rate_change * abs(self.factored_rate):
+            return True
+        if len(history) < 2:
+            return False
+        contraction = history[-1] / max(history[-2], 1e-300)
+        if contraction > p.contraction:
+            return True
+        # at this contraction, would the remaining iterations reach the tolerance?
+        return history[-1] * contraction**remaining > tol
+
+    def converged(self, history: list[float], tol: float) -> bool:
+        """Newton stopping test: the last update, or (chord iterations) the estimated remaining error.
+
+        With contraction rho < 1 the distance to the solution after the last update is about
+        |delta| rho / (1 - rho) (the standard estimate of modified Newton codes); the reference path
+        (``every_iteration``) uses the plain test |delta| <= tol.
+        """
+        if history[-1] <= tol:
+            return True
+        if self.policy.every_iteration or len(history) < 2:
+            return False
+        rho = history[-1] / max(history[-2], 1e-300)
+        return rho < 1.0 and history[-1] * rho / (1.0 - rho) <= tol
+
+    def refresh(self, vec: ng.BaseVector, rate: float) -> None:
+        """Assemble the Jacobian at ``vec`` and factor it."""
+        self.form.AssembleLinearization(vec)
+        self.inverse = self.form.mat.Inverse(self.freedofs, inverse=self.solver)
+        self.factored_rate = rate
+        self.factorizations += 1

@@ -1,0 +1,85 @@
+"""Time-stepping schemes (issue "Speed"): controller rules, predictor, solver choice, fast vs reference."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import COARSE
+
+from electrovesicle import load_preset, run
+from electrovesicle.config_io import apply_overrides
+from electrovesicle.controller import ErrorController
+from electrovesicle.driver import make_scheme
+from electrovesicle.linear_solver import available_solvers, resolve_solver
+from electrovesicle.problem import PhaseFieldProblem
+from electrovesicle.stepper import BDFStepper, SolverState, extrapolate
+
+COMPARED = ("bending_energy_J", "area_functional_m2", "volume_functional_m3", "aspect_ratio")
+
+
+def test_extrapolation_is_exact_for_quadratics():
+    times = [3.0, 2.0, 0.5]
+    states = [np.array([t * t - 2 * t + 1, 4.0 * t]) for t in times]
+    assert np.allclose(extrapolate(times, states, 4.2), [4.2**2 - 2 * 4.2 + 1, 16.8], rtol=1e-13)
+    assert np.array_equal(extrapolate([1.0], [np.array([7.0])], 5.0), [7.0])
+
+
+def test_error_controller_rules():
+    ctl = ErrorController(rtol=1e-3, safety=0.9, max_growth=2.0, shrink=0.8, dt_min=0.1, dt_max=100.0)
+    reject = ctl.decide(8e-3, 10.0, order=2)
+    assert not reject.accept and reject.next_dt == pytest.approx(10.0 * 0.9 * (1 / 8) ** (1 / 3))
+    assert ctl.decide(1.0, 10.0, order=2).next_dt == pytest.approx(10.0 * ErrorController.MIN_FACTOR)
+    assert ctl.decide(1e-9, 10.0, order=2).next_dt == pytest.approx(20.0)
+    assert ctl.decide(1e-9, 80.0, order=2).next_dt == pytest.approx(100.0)
+    failed = ctl.decide(0.0, 10.0, converged=False)
+    assert not failed.accept and failed.next_dt == pytest.approx(8.0)
+    assert not ctl.decide(float("nan"), 10.0).accept
+
+
+def test_schemes_map_to_their_parts(tiny_config):
+    for scheme, estimate, every_iteration in (("reference", "paper", True), ("paper", "paper", False)):
+        problem = PhaseFieldProblem(apply_overrides(tiny_config, [f"time.scheme={scheme}"]))
+        stepper, _ = make_scheme(problem)
+        assert stepper.estimate == estimate and stepper.jacobian.policy.every_iteration == every_iteration
+    stepper, controller = make_scheme(PhaseFieldProblem(tiny_config))
+    assert stepper.estimate == "predictor" and not stepper.jacobian.policy.per_solve
+    assert isinstance(controller, ErrorController)
+    assert resolve_solver("auto") == available_solvers()[0]
+
+
+@pytest.mark.skipif("pardiso" not in available_solvers(), reason="MKL not installed")
+def test_pardiso_and_umfpack_give_the_same_step(tiny_config):
+    results = []
+    for solver in ("umfpack", "pardiso"):
+        problem = PhaseFieldProblem(tiny_config)
+        stepper = BDFStepper(problem, 2, 1e-11, 20, 0.8, solver=solver)
+        outcome = stepper.step(SolverState(0.0, problem.initial_state()), 1.0)
+        assert outcome.converged
+        results.append(outcome.state.u)
+    assert np.max(np.abs(results[0] - results[1])) < 1e-9
+
+
+def test_fast_scheme_follows_the_reference_over_a_transient(tiny_config):
+    """Same 20 s of flow: the fast scheme's state stays within a few rtol of the reference's."""
+    finals = {}
+    for scheme in ("reference", "fast"):
+        result = run(apply_overrides(tiny_config, [f"time.scheme={scheme}"]))
+        assert result.status == "reached t_end"
+        finals[scheme] = result
+    ref, fast = finals["reference"], finals["fast"]
+    difference = np.max(np.abs(ref.problem.nodal_C(ref.state.u) - fast.problem.nodal_C(fast.state.u)))
+    assert difference < 5 * tiny_config.time.rtol
+    assert fast.stats.steps + fast.stats.rejected_steps <= ref.stats.steps + ref.stats.rejected_steps + 5
+
+
+@pytest.mark.slow
+def test_fast_and_reference_reach_the_same_equilibrium():
+    """Coarse Case I to equilibrium: F_bm, A, V, aspect ratio within 1e-3, same shape class (issue "Speed")."""
+    config = apply_overrides(load_preset("cell-case1"), COARSE)
+    ref = run(apply_overrides(config, ["time.scheme=reference"]))
+    fast = run(config)
+    assert ref.status == fast.status == "equilibrium"
+    for key in COMPARED:
+        assert fast.summary[key] == pytest.approx(ref.summary[key], rel=1e-3), key
+    assert fast.summary["shape_class"] == ref.summary["shape_class"]
+    assert fast.stats.wall_time_s < ref.stats.wall_time_s
