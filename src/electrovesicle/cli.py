@@ -44,6 +44,13 @@ def _parser() -> argparse.ArgumentParser:
     ramp.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
     ramp.add_argument("--resume", action="store_true", help="continue an interrupted ramp in --out")
     ramp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    rep = sub.add_parser("reproduce", help="run a figure of the paper and write its comparison table")
+    rep.add_argument("target", help="fig3 ... fig12, mesh-study or all")
+    rep.add_argument("--out", default=None, help="output folder (default runs/reproduce)")
+    rep.add_argument("--quick", action="store_true", help="coarse mesh and 20 s of flow per run (for CI)")
+    rep.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
+    rep.add_argument("--resume", action="store_true", help="skip finished targets, continue interrupted ones")
+    rep.add_argument("--no-progress", action="store_true", help="no progress bar")
     sub.add_parser("presets", help="list the presets")
     cfg = sub.add_parser("config", help="print the resolved TOML of a preset or file")
     cfg.add_argument("config", help="preset name or FILE.toml")
@@ -81,6 +88,19 @@ def _cmd_ramp(args: argparse.Namespace) -> int:
     return EXIT_FAILED_RUN if failed else 0
 
 
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    out = Path(args.out) if args.out else Path("runs") / "reproduce"
+    results = reproduce(
+        args.target, out, quick=args.quick, overwrite=args.overwrite, resume=args.resume, progress=not args.no_progress
+    )
+    for r in results:
+        print(json.dumps({"target": r.name, "wall_time_s": round(r.wall_time_s, 1), "failed": r.failed}))
+    print(f"reproduction folder: {out}")
+    return EXIT_FAILED_RUN if any(r.failed for r in results) else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (0 ok, 2 bad input, 3 failed run)."""
     parser = _parser()
@@ -102,6 +122,8 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         if args.command == "ramp":
             return _cmd_ramp(args)
+        if args.command == "reproduce":
+            return _cmd_reproduce(args)
         return _cmd_run(args)
     except ConfigError as err:
         print(f"electrovesicle: error: {err}", file=sys.stderr)

@@ -29,19 +29,19 @@ def plot_potential(grid_r: np.ndarray, grid_z: np.ndarray, phi: np.ndarray, cont
     return ax
 
 
-def save_montage(folders: Sequence[Path], E0s: Sequence[float], path: Path) -> None:
-    """Two rows (C, phi) by one column per folder, labelled with E0 in kV/m."""
+def save_montage(folders: Sequence[Path], labels: Sequence[str], path: Path) -> None:
+    """Two rows (C, phi) by one column per folder, each titled with its label (e.g. "E0 = 10 kV/m")."""
     path.parent.mkdir(parents=True, exist_ok=True)
     n = max(len(folders), 1)
     fig, axes = plt.subplots(2, n, figsize=(2.6 * n, 7), squeeze=False, layout="constrained")
-    for j, (folder, E0) in enumerate(zip(folders, E0s, strict=True)):
+    for j, (folder, label) in enumerate(zip(folders, labels, strict=True)):
         grid = Path(folder) / "fields" / "final_grid.h5"
         if not grid.is_file():
-            axes[0, j].set_title(f"{E0 / 1e3:g} kV/m: no final state")
+            axes[0, j].set_title(f"{label}: no final state")
             continue
         with h5py.File(grid, "r") as f:
             r, z, C, phi, contour = (np.array(f[k]) for k in ("grid_r", "grid_z", "C", "phi", "contour"))
-        plot_phase_field(r, z, C, contour, ax=axes[0, j], title=f"E0 = {E0 / 1e3:g} kV/m")
+        plot_phase_field(r, z, C, contour, ax=axes[0, j], title=label)
         plot_potential(r, z, phi, contour, ax=axes[1, j])
     fig.savefig(path, dpi=90)
     plt.close(fig)
