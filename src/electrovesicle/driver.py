@@ -101,7 +101,8 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
     solver = resolve_solver(tc.linear_solver)
     if tc.scheme == "paper":
         return BDFStepper(*args, "paper", RefreshPolicy(per_solve=True), solver), paper_rule
-    stepper = BDFStepper(*args, "predictor", RefreshPolicy(per_solve=False), solver)
+    fast_args = (problem, tc.order, tc.fast_newton_tol, tc.newton_max_iter, tc.shrink)
+    stepper = BDFStepper(*fast_args, "predictor", RefreshPolicy(per_solve=False), solver)
     return stepper, ErrorController(tc.rtol, tc.safety, tc.max_growth, tc.shrink, nd.dt_min, nd.dt_max)
 
 

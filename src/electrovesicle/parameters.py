@@ -238,7 +238,12 @@ class TimeControl(_Section):
     shrink: float = _p(0.8, "-", "paper rule: step reduction after a rejection (and the comparison step)", lo=0, hi=1.0)
     safety: float = _p(0.9, "-", "fast scheme: next dt = dt * safety * (rtol / error)^(1/(order+1))", lo=0, hi=1.0)
     max_growth: float = _p(2.0, "-", "fast scheme: largest step growth factor per step", lo=1.0)
-    newton_tol: float = _p(1.0e-9, "-", "Newton stops when max |update| of C is below", lo=0)
+    newton_tol: float = _p(
+        1.0e-9, "-", "reference and paper schemes: Newton stops when max |update| of C is below", lo=0
+    )
+    fast_newton_tol: float = _p(
+        1.0e-6, "-", "fast scheme: Newton stops when max |update| of C (or its estimated remainder) is below", lo=0
+    )
     newton_max_iter: int = _p(12, "-", "Newton iterations before the step is rejected", lo=1, lo_open=False)
 
 

@@ -1,0 +1,65 @@
+"""``electrovesicle reproduce``: targets, comparison tables, CLI (issue "Electric field coupling and reproduction")."""
+
+from __future__ import annotations
+
+import pytest
+
+from electrovesicle.cli import main
+from electrovesicle.comparison import ramp_table, run_table
+from electrovesicle.reproduce import reproduce, target_names
+from electrovesicle.targets import EV, TARGETS
+
+ISSUE_TARGETS = ["fig3", "fig4", "fig5", "fig6", "fig8", "fig9", "fig10", "fig12", "mesh-study", "all"]
+
+
+def test_every_target_of_the_issue_exists():
+    assert target_names() == ISSUE_TARGETS
+    for target in TARGETS.values():
+        assert target.kind in ("run", "ramp")
+        if target.kind == "ramp":
+            assert len(target.levels) == len(target.level_classes) >= 2
+
+
+def test_run_table_gives_ours_paper_and_ratio():
+    summary = {"bending_energy_J": 82.5 * EV, "shape_class": "sphere", "status": "equilibrium"}
+    summary["_history0"] = {"bending_energy_J": 108.0 * EV}
+    table = run_table(TARGETS["fig3"], [summary])
+    assert "| F_bm final (eV) | 82.5 | 165 | 0.5 |" in table
+    assert "| F_bm at t = 0 (eV) | 108 | 216 | 0.5 |" in table
+    assert "| Case I | sphere | sphere | yes |" in table
+
+
+def test_ramp_table_counts_matching_classes():
+    target = TARGETS["fig9"]
+    summaries = [{"shape_class": c} for c in ("sphere", "prolate", "prolate", "cylinder", "prolate")]
+    table = ramp_table(target, list(target.levels), summaries, list(target.level_classes))
+    assert "| 20 | prolate | prolate | yes |" in table and "| 50 | prolate | cylinder | no |" in table
+    assert "Shape classes matching the paper: 1 of 2 stated levels." in table
+
+
+def test_bad_target_is_one_line_exit_2(tmp_path, capsys):
+    assert main(["reproduce", "fig99", "--out", str(tmp_path / "x")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "fig99" in err[0] and "fig3" in err[0]
+    assert not (tmp_path / "x").exists()
+
+
+def test_quick_target_end_to_end_and_resume_skips_it(tmp_path):
+    out = tmp_path / "rep"
+    assert main(["reproduce", "fig3", "--quick", "--out", str(out), "--no-progress"]) == 0
+    table = (out / "fig3" / "comparison.md").read_text()
+    assert "F_bm final" in table and "Wall time:" in table
+    assert (out / "fig3" / "fig3.png").stat().st_size > 1000
+    stamp = (out / "fig3" / "runs" / "Case_I" / "summary.json").stat().st_mtime_ns
+    results = reproduce("fig3", out, quick=True, resume=True)
+    assert (out / "fig3" / "runs" / "Case_I" / "summary.json").stat().st_mtime_ns == stamp
+    assert results[0].table == table
+    assert main(["reproduce", "fig3", "--quick", "--out", str(out), "--no-progress"]) == 2  # non-empty, refused
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", [n for n in ISSUE_TARGETS if n not in ("all", "fig3")])
+def test_every_quick_target_runs_end_to_end(tmp_path, name):
+    out = tmp_path / "rep"
+    assert main(["reproduce", name, "--quick", "--out", str(out), "--no-progress"]) == 0
+    assert (out / name / "comparison.md").is_file() and (out / name / f"{name}.png").is_file()
