@@ -1,4 +1,4 @@
-"""Command line: ``electrovesicle run | ramp | presets | config``."""
+"""Command line: ``electrovesicle run | ramp | sweep | diagram | presets | config``."""
 
 from __future__ import annotations
 
@@ -44,6 +44,19 @@ def _parser() -> argparse.ArgumentParser:
     ramp.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
     ramp.add_argument("--resume", action="store_true", help="continue an interrupted ramp in --out")
     ramp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep = sub.add_parser("sweep", help="run a grid of runs or ramps on a Dask cluster")
+    sweep.add_argument("spec", help="sweep spec FILE.toml (base, mode, [set], [grid], [ramp])")
+    sweep.add_argument("--out", default=None, help="sweep folder (default runs/<spec name>)")
+    sweep.add_argument("--scheduler", default=None, metavar="ADDRESS", help="existing Dask scheduler, tcp://host:port")
+    sweep.add_argument("--workers", type=int, default=None, help="local worker processes (default: the cores)")
+    sweep.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
+    sweep.add_argument("--resume", action="store_true", help="continue the sweep in --out; done points are kept")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    diagram = sub.add_parser("diagram", help="draw the morphology diagram of a sweep folder as PNG")
+    diagram.add_argument("folder", help="sweep folder (holds sweep.csv)")
+    diagram.add_argument("--x", required=True, help="column on the x axis, e.g. field.E0")
+    diagram.add_argument("--y", required=True, help="column on the y axis, e.g. media.sigma_i")
+    diagram.add_argument("--out", default=None, help="PNG file (default <folder>/diagram.png)")
     sub.add_parser("presets", help="list the presets")
     cfg = sub.add_parser("config", help="print the resolved TOML of a preset or file")
     cfg.add_argument("config", help="preset name or FILE.toml")
@@ -81,6 +94,36 @@ def _cmd_ramp(args: argparse.Namespace) -> int:
     return EXIT_FAILED_RUN if failed else 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from .sweep import run_sweep
+    from .sweep_spec import load_spec
+
+    spec = load_spec(args.spec)
+    out = Path(args.out) if args.out else Path("runs") / Path(args.spec).stem
+    result = run_sweep(
+        spec,
+        out,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        progress=not args.no_progress,
+    )
+    for name in result.failed:
+        print(json.dumps({"point": name, "status": "failed", "reason": result.outcomes[name].reason}))
+    done = len(result.outcomes) - len(result.failed)
+    print(f"{done} of {len(result.outcomes)} points finished ({len(result.skipped)} were done already)")
+    print(f"sweep folder: {out}")
+    return EXIT_FAILED_RUN if result.failed else 0
+
+
+def _cmd_diagram(args: argparse.Namespace) -> int:
+    from .diagram import save_diagram
+
+    print(f"diagram: {save_diagram(args.folder, args.x, args.y, args.out)}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (0 ok, 2 bad input, 3 failed run)."""
     parser = _parser()
@@ -102,6 +145,10 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         if args.command == "ramp":
             return _cmd_ramp(args)
+        if args.command == "sweep":
+            return _cmd_sweep(args)
+        if args.command == "diagram":
+            return _cmd_diagram(args)
         return _cmd_run(args)
     except ConfigError as err:
         print(f"electrovesicle: error: {err}", file=sys.stderr)

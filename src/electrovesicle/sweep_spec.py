@@ -67,7 +67,7 @@ class SweepSpec:
         grid: the axes, ``{"section.key": [values]}``, expanded.
         levels: the ramp levels in V/m (``mode = "ramp"``), else None.
         points: every point, in grid order (last axis fastest).
-        base_config: the base with the ``[set]`` overrides applied.
+        base_config: the base (preset or file), before ``[set]`` (which may be incomplete without the grid).
     """
 
     path: Path
@@ -257,7 +257,6 @@ def load_spec(path: str | Path) -> SweepSpec:
     levels = _levels(data, mode, where)
     if levels is not None and "field.E0" in {**fixed, **raw_grid}:
         raise ConfigError(f'{where}: field.E0 is set by [ramp] E0 in mode = "ramp"; remove it from [set]/[grid]')
-    base_config = config_from_dict(_nested(fixed), base=base_config, source=f"{where} [set]")
     grid = {key: parse_axis(key, value, f"{where}: [grid]") for key, value in raw_grid.items()}
     count = math.prod(len(v) for v in grid.values())
     if count > MAX_POINTS:
@@ -270,7 +269,8 @@ def load_spec(path: str | Path) -> SweepSpec:
         if name in names:
             raise ConfigError(f"{where}: two grid points share the folder name {name!r}; make the values distinct")
         names.add(name)
-        config = config_from_dict(_nested(values), base=base_config, source=f"{where} [grid] point {name}")
+        source = f"{where} [set] and [grid] point {name}" if values else f"{where} [set]"
+        config = config_from_dict(_nested({**fixed, **values}), base=base_config, source=source)
         points.append(Point(name, values, config))
     base_name = str(data["base"])
     return SweepSpec(spec_path, base_name, mode, fixed, grid, levels, points, base_config)

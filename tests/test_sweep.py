@@ -1,0 +1,172 @@
+"""Sweeps on a local Dask cluster end to end: the folder, resume, failed points, equality with single runs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import shutil
+
+import pytest
+from conftest import TINY
+
+from electrovesicle.cli import main
+
+FIELD_TINY = [*TINY, "time.dt0=0.2", "time.dt_min=0.01", "time.t_end=0.6", "output.checkpoint_every=2"]
+GRID = {"field.E0": [0.0, 1.0e4], "media.sigma_i": [0.3, 1.2]}
+NAMES = [
+    "field.E0=0__media.sigma_i=0.3",
+    "field.E0=0__media.sigma_i=1.2",
+    "field.E0=10000__media.sigma_i=0.3",
+    "field.E0=10000__media.sigma_i=1.2",
+]
+NOT_COMPARED = ("wall_time_s", "point_wall_time_s", "version")
+
+
+def _toml(value):
+    return json.dumps(value)  # numbers, strings and lists of them read the same in TOML
+
+
+def write_spec(path, grid, sets=FIELD_TINY, base="cell-case2", extra=""):
+    lines = [f"base = {_toml(base)}", 'mode = "run"', extra, "[set]"]
+    fixed = dict(item.split("=", 1) for item in sets)  # later items win, as with repeated --set
+    lines += [f'"{key}" = {value}' for key, value in fixed.items()]
+    lines += ["[grid]", *[f'"{key}" = {_toml(values)}' for key, values in grid.items()]]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def rows(out):
+    with open(out / "sweep.csv") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def sweep_2x2(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sweep")
+    spec = write_spec(root / "spec.toml", GRID)
+    out = root / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "2", "--no-progress"]) == 0
+    return spec, out
+
+
+def test_two_by_two_sweep_writes_one_folder_per_point_and_the_index(sweep_2x2):
+    _, out = sweep_2x2
+    table = rows(out)
+    assert [r["point"] for r in table] == NAMES
+    assert all(r["status"] == "finished" and r["reason"] == "reached t_end" for r in table)
+    assert [(float(r["field.E0"]), float(r["media.sigma_i"])) for r in table] == [
+        (0.0, 0.3),
+        (0.0, 1.2),
+        (1e4, 0.3),
+        (1e4, 1.2),
+    ]
+    for r in table:
+        summary = json.loads((out / r["point"] / "summary.json").read_text())
+        assert summary["E0_V_per_m"] == float(r["field.E0"])
+        assert float(r["bending_energy_J"]) == summary["bending_energy_J"] and r["shape_class"] == "sphere"
+        assert float(r["point_wall_time_s"]) > 0
+        config = (out / r["point"] / "config.toml").read_text()
+        assert f"sigma_i = {float(r['media.sigma_i'])!r}" in config and "t_end = 0.6" in config
+    # the field makes a difference, and sigma_i changes the field's energy
+    e = {r["point"]: float(r["membrane_dielectric_energy_J"]) for r in table}
+    assert e[NAMES[0]] == e[NAMES[1]] == 0.0 and e[NAMES[2]] < 0 and e[NAMES[3]] < 0 and e[NAMES[2]] != e[NAMES[3]]
+    manifest = json.loads((out / "sweep.json").read_text())
+    assert manifest["grid"] == GRID and manifest["points"] == NAMES and manifest["mode"] == "run"
+
+
+def test_sweep_points_equal_single_runs(sweep_2x2, tmp_path):
+    """The diagonal points (both values of both axes) against ``electrovesicle run``, in this process."""
+    _, out = sweep_2x2
+    sets = [a for s in FIELD_TINY for a in ("--set", s)]
+    for r in [r for r in rows(out) if r["point"] in (NAMES[0], NAMES[3])]:
+        point = ["--set", f"field.E0={r['field.E0']}", "--set", f"media.sigma_i={r['media.sigma_i']}"]
+        single = tmp_path / r["point"]
+        assert main(["run", "cell-case2", *sets, *point, "--out", str(single), "--no-progress"]) == 0
+        ref = json.loads((single / "summary.json").read_text())
+        got = json.loads((out / r["point"] / "summary.json").read_text())
+        assert set(got) == set(ref)
+        for key, value in ref.items():
+            if key in NOT_COMPARED:
+                continue
+            if isinstance(value, float):
+                assert math.isclose(got[key], value, rel_tol=1e-10, abs_tol=1e-300), (r["point"], key)
+            else:
+                assert got[key] == value, (r["point"], key)
+
+
+def test_resume_reruns_only_the_missing_point(sweep_2x2, tmp_path):
+    spec, done = sweep_2x2
+    out = tmp_path / "copy"
+    shutil.copytree(done, out)
+    shutil.rmtree(out / NAMES[1])
+    stamps = {name: (out / name / "summary.json").stat().st_mtime_ns for name in NAMES if name != NAMES[1]}
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "2", "--no-progress"]) == 2  # not empty
+    assert main(["sweep", str(spec), "--out", str(out), "--resume", "--workers", "1", "--no-progress"]) == 0
+    assert {name: (out / name / "summary.json").stat().st_mtime_ns for name in stamps} == stamps
+    assert (out / NAMES[1] / "summary.json").is_file()
+    for got, ref in zip(rows(out), rows(done), strict=True):
+        assert {k: v for k, v in got.items() if k not in NOT_COMPARED} == {
+            k: v for k, v in ref.items() if k not in NOT_COMPARED
+        }
+    # a finished sweep resumes without running anything; another grid is refused
+    before = (out / "sweep.csv").read_text()
+    assert main(["sweep", str(spec), "--out", str(out), "--resume", "--no-progress"]) == 0
+    assert (out / "sweep.csv").read_text() == before
+    other = write_spec(tmp_path / "other.toml", {"field.E0": [0.0, 2.0e4], "media.sigma_i": [0.3, 1.2]})
+    assert main(["sweep", str(other), "--out", str(out), "--resume", "--no-progress"]) == 2
+
+
+def test_failed_points_are_recorded_and_the_others_complete(sweep_2x2, tmp_path):
+    _, done = sweep_2x2
+    good = str(done / NAMES[0])
+    grid = {"initial.from": [good, str(tmp_path / "nowhere")], "time.newton_max_iter": [1, 12]}
+    spec = write_spec(tmp_path / "fail.toml", grid, sets=[*FIELD_TINY, 'initial.shape="from"'])
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "2", "--no-progress"]) == 3
+    table = {(r["initial.from"] == good, r["time.newton_max_iter"]): r for r in rows(out)}
+    assert table[True, "12"]["status"] == "finished"
+    assert table[True, "1"]["status"] == "failed" and table[True, "1"]["reason"].startswith("failed: step below dt_min")
+    for iters in ("1", "12"):
+        assert table[False, iters]["status"] == "failed"
+        assert table[False, iters]["reason"].startswith("error: ConfigError: initial.from")
+    # resume keeps the point whose run failed (its folder says so) and retries the ones that raised
+    failed_run = out / table[True, "1"]["point"] / "status.json"
+    stamp = failed_run.stat().st_mtime_ns
+    assert main(["sweep", str(spec), "--out", str(out), "--resume", "--workers", "1", "--no-progress"]) == 3
+    assert failed_run.stat().st_mtime_ns == stamp
+    assert json.loads((out / table[False, "1"]["point"] / "sweep_point.json").read_text())["status"] == "failed"
+
+
+@pytest.mark.parametrize(
+    ("body", "message"),
+    [
+        ('base = "cell-case2"\n[grdi]\n"field.E0" = [1.0]\n', "unknown key 'grdi'; did you mean 'grid'?"),
+        ('base = "cell-case2"\n[grid]\n"media.sigma_x" = [1.0]\n', "unknown key media.sigma_x; did you mean"),
+        ('base = "cell-case2"\n[grid]\n"media.sigma_i" = [0.3, -1.0]\n', "media.sigma_i = -1.0 is out of range"),
+        ('base = "cell-case2"\n[grid]\n"media.sigma_i" = "1:0:1"\n', "needs STEP > 0"),
+        ('base = "cell-case2"\n[set]\n"time.dt0" = 1e3\n', "time.dt0 = 1000 s must lie in"),
+        ('base = "cell-case2"\nmode = "ramp"\n', "needs [ramp] E0"),
+        ('base = "cell-case9"\n', "neither a preset; did you mean 'cell-case3'?"),
+        ('base = "cell-case2"\n[set]\n"field.E0" = 1.0\n[grid]\n"field.E0" = [2.0]\n', "in both [set] and [grid]"),
+    ],
+)
+def test_spec_errors_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, body, message):
+    spec = tmp_path / "bad.toml"
+    spec.write_text(body)
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+    assert not out.exists()
+
+
+def test_diagram_cli_writes_a_png(sweep_2x2, tmp_path):
+    from PIL import Image
+
+    _, out = sweep_2x2
+    png = tmp_path / "diagram.png"
+    assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigma_i", "--out", str(png)]) == 0
+    with Image.open(png) as image:
+        assert image.size[0] > 300 and image.size[1] > 200
+    assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigmai"]) == 2
