@@ -170,3 +170,22 @@ def test_diagram_cli_writes_a_png(sweep_2x2, tmp_path):
     with Image.open(png) as image:
         assert image.size[0] > 300 and image.size[1] > 200
     assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigmai"]) == 2
+
+
+def test_ramp_sweep_records_the_final_level_and_diagrams_every_level(tmp_path):
+    spec = write_spec(tmp_path / "ramp.toml", {"media.sigma_i": [1.2]}, extra='[ramp]\nE0 = "0:1e4:1e4"')
+    spec.write_text(spec.read_text().replace('mode = "run"', 'mode = "ramp"'))
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
+    (row,) = rows(out)
+    assert row["point"] == "media.sigma_i=1.2" and row["status"] == "finished" and row["levels_done"] == "2"
+    assert float(row["E0_V_per_m"]) == 1e4
+    with open(out / row["point"] / "ramp.csv") as f:
+        levels = list(csv.DictReader(f))
+    assert float(row["bending_energy_J"]) == float(levels[-1]["bending_energy_J"])
+    from electrovesicle.diagram import load_table
+
+    per_level = load_table(out, per_level=True)
+    assert [float(r["field.E0"]) for r in per_level] == [0.0, 1e4]
+    assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigma_i"]) == 0
+    assert (out / "diagram.png").stat().st_size > 5000

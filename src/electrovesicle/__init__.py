@@ -8,9 +8,12 @@ __version__ = "0.1.0"
 
 from .api import run  # noqa: E402
 from .config_io import load_config, load_preset  # noqa: E402
+from .diagram import plot_diagram  # noqa: E402
 from .driver import Result  # noqa: E402
 from .parameters import Config, ConfigError  # noqa: E402
 from .results import RunRecord, load_run  # noqa: E402
+from .sweep import SweepResult, run_sweep  # noqa: E402
+from .sweep_spec import load_spec  # noqa: E402
 
 __all__ = [
     "Config",
@@ -21,5 +24,9 @@ __all__ = [
     "load_config",
     "load_preset",
     "load_run",
+    "load_spec",
+    "plot_diagram",
     "run",
+    "run_sweep",
+    "SweepResult",
 ]

@@ -95,8 +95,13 @@ def _cmd_ramp(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    import distributed
+
     from .sweep import run_sweep
     from .sweep_spec import load_spec
+
+    if args.verbose < 2:  # Dask logs every worker's start and stop at INFO
+        logging.getLogger(distributed.__name__).setLevel(logging.WARNING)
 
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out else Path("runs") / Path(args.spec).stem

@@ -39,7 +39,8 @@ def open_client(scheduler: str | None = None, workers: int | None = None) -> Ite
     """A ``distributed.Client``: on ``scheduler`` if given, else on a new ``LocalCluster`` (closed on exit).
 
     The local cluster has ``workers`` worker processes (default: the usable cores), one thread each, with
-    :data:`WORKER_ENV` set; the scheduler listens on 127.0.0.1 on a free port and has no dashboard.
+    :data:`WORKER_ENV` set; the scheduler and its HTTP server (the dashboard, if bokeh is installed) listen on
+    127.0.0.1 on free ports.
 
     Args:
         scheduler: address of a running scheduler, e.g. ``tcp://10.0.0.5:8786``.
@@ -66,10 +67,10 @@ def open_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         threads_per_worker=1,
         processes=True,
         host="127.0.0.1",
-        dashboard_address=None,
+        dashboard_address="127.0.0.1:0",  # a free port: never collides with another cluster's 8787
         env=WORKER_ENV,
         silence_logs=logging.ERROR,
     )
     with cluster, Client(cluster) as client:
-        log.info("sweep on a local cluster of %d worker processes", n)
+        log.info("sweep on a local cluster of %d worker processes (dashboard %s)", n, cluster.dashboard_link)
         yield client
