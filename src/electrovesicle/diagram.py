@@ -13,12 +13,12 @@ import dataclasses
 import json
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.colors import Normalize
+from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.lines import Line2D
 
 from .config_io import _did_you_mean
@@ -98,14 +98,17 @@ def _column(rows: Sequence[dict[str, Any]], key: str) -> np.ndarray:
     return values
 
 
-def _scale(ax: Axes, axis: str, values: np.ndarray) -> None:
+def _scale(ax: Axes, axis: Literal["x", "y"], values: np.ndarray) -> None:
+    """Log scale for wide positive ranges; otherwise ticks in scientific notation (no 10000-style overlaps)."""
     finite = values[np.isfinite(values)]
     if finite.size and finite.min() > 0 and finite.max() / finite.min() >= LOG_SPAN:
         (ax.set_xscale if axis == "x" else ax.set_yscale)("log")
+    else:
+        ax.ticklabel_format(axis=axis, style="sci", scilimits=(-2, 3), useMathText=True)
 
 
 def plot_diagram(
-    source: str | Path | Sequence[dict[str, Any]], x: str, y: str, ax: Axes | None = None, cmap: str = "viridis"
+    source: str | Path | Sequence[dict[str, Any]], x: str, y: str, ax: Axes | None = None, cmap: str = "coolwarm"
 ) -> Axes:
     """Draw the morphology diagram of a sweep.
 
@@ -115,7 +118,7 @@ def plot_diagram(
         x: the column on the horizontal axis, e.g. ``field.E0`` (SI units, as in ``sweep.csv``).
         y: the column on the vertical axis, e.g. ``media.sigma_i``.
         ax: axes to draw on (default a new figure).
-        cmap: colour map of the aspect ratio.
+        cmap: colour map of the aspect ratio (centred on 1, a sphere, when the values lie on both sides).
 
     Returns:
         The axes, with a colour bar of the aspect ratio (z-extent / largest diameter) and a legend of the classes.
@@ -141,7 +144,7 @@ def plot_diagram(
     low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
     if low == high:
         low, high = low - 0.05, high + 0.05
-    norm = Normalize(low, high)
+    norm = TwoSlopeNorm(1.0, low, high) if low < 1.0 < high else Normalize(low, high)
     handles = []
     for name in sorted({c for c, good in zip(classes, ok, strict=True) if good}):
         pick = ok & np.array([c == name for c in classes])
@@ -152,13 +155,15 @@ def plot_diagram(
         ax.scatter(xs[~ok], ys[~ok], marker="x", color="0.4", s=70)
         handles.append(Line2D([], [], marker="x", ls="", color="0.4", label="failed"))
     mappable = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-    ax.figure.colorbar(mappable, ax=ax, label="aspect ratio (z-extent / diameter)")
-    ax.legend(handles=handles, title="shape", loc="best", fontsize="small")
+    bar = ax.figure.colorbar(mappable, ax=ax, label="aspect ratio (z-extent / diameter)")
+    if isinstance(norm, TwoSlopeNorm):  # ticks on both sides of 1 (the default ones crowd one side)
+        bar.set_ticks(sorted({round(float(v), 4) for v in np.r_[np.linspace(low, 1.0, 4), np.linspace(1.0, high, 4)]}))
+    ax.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(handles), fontsize="small")
     _scale(ax, "x", xs)
     _scale(ax, "y", ys)
     ax.set_xlabel(axis_label(x))
     ax.set_ylabel(axis_label(y))
-    ax.set_title("morphology diagram")
+    ax.margins(0.12)
     return ax
 
 
