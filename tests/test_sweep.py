@@ -9,6 +9,7 @@ import shutil
 
 import pytest
 from conftest import TINY
+from distributed import LocalCluster
 
 from electrovesicle.cli import main
 
@@ -20,6 +21,7 @@ NAMES = [
     "field.E0=10000__media.sigma_i=0.3",
     "field.E0=10000__media.sigma_i=1.2",
 ]
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
 NOT_COMPARED = ("wall_time_s", "point_wall_time_s", "version")
 
 
@@ -66,6 +68,8 @@ def test_two_by_two_sweep_writes_one_folder_per_point_and_the_index(sweep_2x2):
         assert summary["E0_V_per_m"] == float(r["field.E0"])
         assert float(r["bending_energy_J"]) == summary["bending_energy_J"] and r["shape_class"] == "sphere"
         assert float(r["point_wall_time_s"]) > 0
+        threads = json.loads((out / r["point"] / "sweep_point.json").read_text())["threads"]
+        assert threads == {**dict.fromkeys(THREAD_VARIABLES, "1"), "ngsolve_threads": 1}
         config = (out / r["point"] / "config.toml").read_text()
         assert f"sigma_i = {float(r['media.sigma_i'])!r}" in config and "t_end = 0.6" in config
     # the field makes a difference, and sigma_i changes the field's energy
@@ -76,10 +80,10 @@ def test_two_by_two_sweep_writes_one_folder_per_point_and_the_index(sweep_2x2):
 
 
 def test_sweep_points_equal_single_runs(sweep_2x2, tmp_path):
-    """The diagonal points (both values of both axes) against ``electrovesicle run``, in this process."""
+    """Every point against ``electrovesicle run`` of the same config in this process (summary to 1e-10)."""
     _, out = sweep_2x2
     sets = [a for s in FIELD_TINY for a in ("--set", s)]
-    for r in [r for r in rows(out) if r["point"] in (NAMES[0], NAMES[3])]:
+    for r in rows(out):
         point = ["--set", f"field.E0={r['field.E0']}", "--set", f"media.sigma_i={r['media.sigma_i']}"]
         single = tmp_path / r["point"]
         assert main(["run", "cell-case2", *sets, *point, "--out", str(single), "--no-progress"]) == 0
@@ -102,7 +106,11 @@ def test_resume_reruns_only_the_missing_point(sweep_2x2, tmp_path):
     shutil.rmtree(out / NAMES[1])
     stamps = {name: (out / name / "summary.json").stat().st_mtime_ns for name in NAMES if name != NAMES[1]}
     assert main(["sweep", str(spec), "--out", str(out), "--workers", "2", "--no-progress"]) == 2  # not empty
-    assert main(["sweep", str(spec), "--out", str(out), "--resume", "--workers", "1", "--no-progress"]) == 0
+    assert main(["sweep", str(spec), "--out", str(out), "--resume", "--workers", "0"]) == 2
+    with LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster:
+        address = cluster.scheduler_address  # an existing cluster, as with dask scheduler / dask worker
+        assert main(["sweep", str(spec), "--out", str(out), "--resume", "--scheduler", address, "--workers", "1"]) == 2
+        assert main(["sweep", str(spec), "--out", str(out), "--resume", "--scheduler", address, "--no-progress"]) == 0
     assert {name: (out / name / "summary.json").stat().st_mtime_ns for name in stamps} == stamps
     assert (out / NAMES[1] / "summary.json").is_file()
     for got, ref in zip(rows(out), rows(done), strict=True):

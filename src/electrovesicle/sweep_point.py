@@ -50,14 +50,21 @@ class PointOutcome:
     levels_done: int = 0
 
 
-def single_thread() -> None:
-    """Pin NGSolve's task manager to one thread; warn if BLAS/OpenMP may use more (set before start-up)."""
+def single_thread() -> dict[str, str | int | None]:
+    """Pin NGSolve's task manager to one thread; warn if BLAS/OpenMP may use more (set before start-up).
+
+    Returns:
+        The thread settings in force: the variables of :data:`THREAD_VARIABLES` and ``ngsolve_threads``.
+    """
     import ngsolve
 
     ngsolve.SetNumThreads(1)
     loose = [name for name in THREAD_VARIABLES if os.environ.get(name) != "1"]
     if loose:
         log.warning("worker %d: %s not set to 1; BLAS may use several threads per point", os.getpid(), loose)
+    settings: dict[str, str | int | None] = {name: os.environ.get(name) for name in THREAD_VARIABLES}
+    settings["ngsolve_threads"] = int(ngsolve.GetNumThreads())
+    return settings
 
 
 def _finished_run(folder: Path) -> tuple[str, str, dict[str, Any] | None]:
@@ -129,7 +136,7 @@ def execute_point(folder: str, config: Config, mode: str, levels: list[float] | 
     Returns:
         The :class:`PointOutcome`; an exception becomes ``failed`` with the error as its reason.
     """
-    single_thread()
+    threads = single_thread()
     path = Path(folder)
     start = time.perf_counter()
     try:
@@ -145,5 +152,6 @@ def execute_point(folder: str, config: Config, mode: str, levels: list[float] | 
     outcome.wall_time_s = wall
     path.mkdir(parents=True, exist_ok=True)
     record = {"name": path.name, "status": outcome.status, "reason": outcome.reason, "wall_time_s": wall}
-    write_json_atomic(path / POINT_FILE, {**record, "config": config_to_dict(config), "pid": os.getpid()})
+    extra = {"config": config_to_dict(config), "pid": os.getpid(), "threads": threads}
+    write_json_atomic(path / POINT_FILE, {**record, **extra})
     return outcome
