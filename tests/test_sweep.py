@@ -75,6 +75,7 @@ def test_two_by_two_sweep_writes_one_folder_per_point_and_the_index(sweep_2x2):
     # the field makes a difference, and sigma_i changes the field's energy
     e = {r["point"]: float(r["membrane_dielectric_energy_J"]) for r in table}
     assert e[NAMES[0]] == e[NAMES[1]] == 0.0 and e[NAMES[2]] < 0 and e[NAMES[3]] < 0 and e[NAMES[2]] != e[NAMES[3]]
+    assert (out / "diagram.png").stat().st_size > 5000  # two numeric axes: drawn at the end of the sweep
     manifest = json.loads((out / "sweep.json").read_text())
     assert manifest["grid"] == GRID and manifest["points"] == NAMES and manifest["mode"] == "run"
 
@@ -195,5 +196,6 @@ def test_ramp_sweep_records_the_final_level_and_diagrams_every_level(tmp_path):
 
     per_level = load_table(out, per_level=True)
     assert [float(r["field.E0"]) for r in per_level] == [0.0, 1e4]
-    assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigma_i"]) == 0
-    assert (out / "diagram.png").stat().st_size > 5000
+    png = tmp_path / "levels.png"
+    assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigma_i", "--out", str(png)]) == 0
+    assert png.stat().st_size > 5000

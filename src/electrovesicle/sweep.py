@@ -2,8 +2,9 @@
 
 The sweep folder holds ``sweep.json`` (the spec as resolved: mode, fixed keys, grid, levels, base config),
 ``sweep.csv`` (one row per point: its grid values, status, reason, wall time and the summary keys; pending
-points included, rewritten atomically as points finish) and one folder per point named by its grid values
-(:func:`electrovesicle.sweep_spec.point_name`). ``resume`` reads each point's own folder to decide what is
+points included, rewritten atomically as points finish), one folder per point named by its grid values
+(:func:`electrovesicle.sweep_spec.point_name`) and, for a grid of two numeric axes (a ramp sweep: one),
+``diagram.png`` (:mod:`electrovesicle.diagram`). ``resume`` reads each point's own folder to decide what is
 done: finished points and points whose run failed are kept, anything else (not started, killed, raised)
 is run again, continuing from its checkpoint where there is one.
 """
@@ -135,6 +136,20 @@ def _collect(
             bar.update(1)
 
 
+def _auto_diagram(out: Path, spec: SweepSpec) -> None:
+    """``diagram.png`` over the two grid axes (a ramp sweep: E0 and its one grid axis), when that makes sense."""
+    from .diagram import save_diagram
+
+    axes = list(spec.grid) if spec.mode == "run" else ["field.E0", *spec.grid]
+    numeric = all(isinstance(v, int | float) and not isinstance(v, bool) for k in spec.grid for v in spec.grid[k])
+    if len(axes) != 2 or not numeric:
+        return
+    try:
+        save_diagram(out, axes[0], axes[1])
+    except ConfigError as err:  # e.g. no point finished: the table is still the result
+        log.warning("no diagram: %s", err)
+
+
 def run_sweep(
     spec: SweepSpec | str | Path,
     out: str | Path,
@@ -182,4 +197,5 @@ def run_sweep(
             if client is None:
                 client = stack.enter_context(open_client(None, workers))
             _collect(client, out, spec, outcomes, todo, progress)
+    _auto_diagram(out, spec)
     return SweepResult(spec, out, outcomes, skipped)
