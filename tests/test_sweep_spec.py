@@ -35,8 +35,8 @@ def test_base_file_is_relative_to_the_spec_and_set_and_grid_apply(tmp_path, monk
         'base = "../base.toml"\nmode = "ramp"\n[ramp]\nE0 = [0, 1e4]\n'
         '[set.time]\nt_end = 5.0\n[grid]\n"media.sigma_i" = [0.3, 1.2]\n"membrane.k" = [1e-19]\n'
     )
-    (tmp_path / "elsewhere").mkdir()
-    monkeypatch.chdir(tmp_path / "elsewhere")  # "../base.toml" from here would not exist
+    (tmp_path / "a" / "b").mkdir(parents=True)
+    monkeypatch.chdir(tmp_path / "a" / "b")  # "../base.toml" from here does not exist
     s = load_spec(spec)
     assert s.levels == [0.0, 1e4] and s.mode == "ramp" and s.fixed == {"time.t_end": 5.0}
     assert [p.name for p in s.points] == ["media.sigma_i=0.3__membrane.k=1e-19", "media.sigma_i=1.2__membrane.k=1e-19"]
