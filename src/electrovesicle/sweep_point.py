@@ -62,6 +62,17 @@ def single_thread() -> dict[str, str | int | None]:
     loose = [name for name in THREAD_VARIABLES if os.environ.get(name) != "1"]
     if loose:
         log.warning("worker %d: %s not set to 1; BLAS may use several threads per point", os.getpid(), loose)
+    try:
+        from distributed import get_worker
+
+        if get_worker().state.nthreads > 1:
+            log.warning(
+                "worker %d runs %d points at once in one process; start it with --nthreads 1",
+                os.getpid(),
+                get_worker().state.nthreads,
+            )
+    except (ImportError, ValueError, AttributeError):  # not on a Dask worker
+        pass
     settings: dict[str, str | int | None] = {name: os.environ.get(name) for name in THREAD_VARIABLES}
     settings["ngsolve_threads"] = int(ngsolve.GetNumThreads())
     return settings
