@@ -16,6 +16,7 @@ import csv
 import io
 import json
 import logging
+import uuid
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -103,12 +104,14 @@ def _prepare(out: Path, spec: SweepSpec, resume: bool, overwrite: bool) -> dict[
 
 
 def _submit_all(client: Any, out: Path, spec: SweepSpec, names: list[str]) -> dict[Any, str]:
+    """Submit the points; task keys carry a token, as a shared scheduler merges tasks of equal keys."""
     by_name = {p.name: p for p in spec.points}
+    token = uuid.uuid4().hex[:12]
     futures = {}
     for name in names:
         point = by_name[name]
         future = client.submit(
-            execute_point, str(out / name), point.config, spec.mode, spec.levels, key=f"point-{name}", pure=False
+            execute_point, str(out / name), point.config, spec.mode, spec.levels, key=f"{name}-{token}", pure=False
         )
         futures[future] = name
     return futures
