@@ -199,3 +199,26 @@ def test_ramp_sweep_records_the_final_level_and_diagrams_every_level(tmp_path):
     png = tmp_path / "levels.png"
     assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigma_i", "--out", str(png)]) == 0
     assert png.stat().st_size > 5000
+
+
+def test_a_task_that_dies_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
+    """A task error outside the point's own guard (a lost worker, say) becomes a failed row; run_sweep(client=)."""
+    from distributed import Client
+
+    import electrovesicle.sweep as sweep_module
+
+    original = sweep_module.execute_point
+
+    def dies_on_high_sigma(folder, config, mode, levels):
+        if config.media.sigma_i > 1.0:
+            raise RuntimeError("worker lost (injected)")
+        return original(folder, config, mode, levels)
+
+    monkeypatch.setattr(sweep_module, "execute_point", dies_on_high_sigma)
+    spec = write_spec(tmp_path / "spec.toml", {"media.sigma_i": [0.3, 1.2]})
+    cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+    with cluster, Client(cluster) as client:  # threads in this process, so the patch reaches the task
+        result = sweep_module.run_sweep(spec, tmp_path / "out", client=client)
+    assert result.failed == ["media.sigma_i=1.2"]
+    assert result.outcomes["media.sigma_i=1.2"].reason == "error: RuntimeError: worker lost (injected)"
+    assert [r["status"] for r in rows(tmp_path / "out")] == ["finished", "failed"]
