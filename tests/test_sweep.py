@@ -147,19 +147,26 @@ def test_failed_points_are_recorded_and_the_others_complete(sweep_2x2, tmp_path)
     assert json.loads((out / table[False, "1"]["point"] / "sweep_point.json").read_text())["status"] == "failed"
 
 
-@pytest.mark.parametrize(
-    ("body", "message"),
-    [
-        ('base = "cell-case2"\n[grdi]\n"field.E0" = [1.0]\n', "unknown key 'grdi'; did you mean 'grid'?"),
-        ('base = "cell-case2"\n[grid]\n"media.sigma_x" = [1.0]\n', "unknown key media.sigma_x; did you mean"),
-        ('base = "cell-case2"\n[grid]\n"media.sigma_i" = [0.3, -1.0]\n', "media.sigma_i = -1.0 is out of range"),
-        ('base = "cell-case2"\n[grid]\n"media.sigma_i" = "1:0:1"\n', "needs STEP > 0"),
-        ('base = "cell-case2"\n[set]\n"time.dt0" = 1e3\n', "time.dt0 = 1000 s must lie in"),
-        ('base = "cell-case2"\nmode = "ramp"\n', "needs [ramp] E0"),
-        ('base = "cell-case9"\n', "neither a preset; did you mean 'cell-case3'?"),
-        ('base = "cell-case2"\n[set]\n"field.E0" = 1.0\n[grid]\n"field.E0" = [2.0]\n', "in both [set] and [grid]"),
-    ],
-)
+SPEC_ERRORS = [
+    ('base = "cell-case2"\n[grdi]\n"field.E0" = [1.0]\n', "unknown key 'grdi'; did you mean 'grid'?"),
+    ('base = "cell-case2"\n[grid]\n"media.sigma_x" = [1.0]\n', "unknown key media.sigma_x; did you mean"),
+    ('base = "cell-case2"\n[grid]\n"media.sigma_i" = [0.3, -1.0]\n', "media.sigma_i = -1.0 is out of range"),
+    ('base = "cell-case2"\n[grid]\n"media.sigma_i" = "1:0:1"\n', "needs STEP > 0"),
+    ('base = "cell-case2"\n[set]\n"time.dt0" = 1e3\n', "time.dt0 = 1000 s must lie in"),
+    ('base = "cell-case2"\nmode = "ramp"\n', "needs [ramp] E0"),
+    ('base = "cell-case9"\n', "neither a preset; did you mean 'cell-case3'?"),
+    ('base = "cell-case2"\n[set]\n"field.E0" = 1.0\n[grid]\n"field.E0" = [2.0]\n', "in both [set] and [grid]"),
+]
+
+
+def test_dry_run_lists_the_points_and_writes_nothing(tmp_path, capsys):
+    spec = write_spec(tmp_path / "spec.toml", GRID)
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--dry-run"]) == 0
+    assert capsys.readouterr().out.splitlines() == [*NAMES, f"4 points, mode run; would write {tmp_path / 'out'}"]
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(("body", "message"), SPEC_ERRORS)
 def test_spec_errors_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, body, message):
     spec = tmp_path / "bad.toml"
     spec.write_text(body)

@@ -52,6 +52,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
     sweep.add_argument("--resume", action="store_true", help="continue the sweep in --out; done points are kept")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep.add_argument("--dry-run", action="store_true", help="validate the spec and list its points; run nothing")
     diagram = sub.add_parser("diagram", help="draw the morphology diagram of a sweep folder as PNG")
     diagram.add_argument("folder", help="sweep folder (holds sweep.csv)")
     diagram.add_argument("--x", required=True, help="column on the x axis, e.g. field.E0")
@@ -105,6 +106,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     spec = load_spec(args.spec)
     out = Path(args.out) if args.out else Path("runs") / Path(args.spec).stem
+    if args.dry_run:
+        for point in spec.points:
+            print(point.name)
+        print(f"{len(spec.points)} points, mode {spec.mode}; would write {out}")
+        return 0
     result = run_sweep(
         spec,
         out,
