@@ -22,7 +22,7 @@ NAMES = [
     "field.E0=10000__media.sigma_i=1.2",
 ]
 THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-NOT_COMPARED = ("wall_time_s", "point_wall_time_s", "version")
+NOT_COMPARED = ("wall_time_s", "point_wall_time_s", "point_cpu_time_s", "version")
 
 
 def _toml(value):
@@ -67,7 +67,9 @@ def test_two_by_two_sweep_writes_one_folder_per_point_and_the_index(sweep_2x2):
         summary = json.loads((out / r["point"] / "summary.json").read_text())
         assert summary["E0_V_per_m"] == float(r["field.E0"])
         assert float(r["bending_energy_J"]) == summary["bending_energy_J"] and r["shape_class"] == "sphere"
-        assert float(r["point_wall_time_s"]) > 0
+        assert float(r["point_wall_time_s"]) > 0 and 0 < float(r["point_cpu_time_s"]) < 2 * float(
+            r["point_wall_time_s"]
+        )
         threads = json.loads((out / r["point"] / "sweep_point.json").read_text())["threads"]
         assert threads == {**dict.fromkeys(THREAD_VARIABLES, "1"), "ngsolve_threads": 1}
         config = (out / r["point"] / "config.toml").read_text()

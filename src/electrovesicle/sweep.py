@@ -68,7 +68,7 @@ def write_table(out: Path, spec: SweepSpec, outcomes: dict[str, PointOutcome]) -
             if key not in summary_keys and key not in SKIPPED_SUMMARY_KEYS:
                 summary_keys.append(key)
     extra = ["levels_done"] if spec.mode == "ramp" else []
-    fields = ["point", *spec.grid, "status", "reason", "point_wall_time_s", *extra, *summary_keys]
+    fields = ["point", *spec.grid, "status", "reason", "point_wall_time_s", "point_cpu_time_s", *extra, *summary_keys]
     buffer = io.StringIO()
     writer = csv.DictWriter(buffer, fieldnames=fields, extrasaction="ignore")
     writer.writeheader()
@@ -76,7 +76,7 @@ def write_table(out: Path, spec: SweepSpec, outcomes: dict[str, PointOutcome]) -
         o = outcomes[point.name]
         row: dict[str, Any] = {key: (o.summary or {}).get(key) for key in summary_keys}
         row.update({"point": point.name, **point.values, "status": o.status, "reason": o.reason})
-        row.update({"point_wall_time_s": o.wall_time_s, "levels_done": o.levels_done})
+        row.update({"point_wall_time_s": o.wall_time_s, "point_cpu_time_s": o.cpu_time_s, "levels_done": o.levels_done})
         writer.writerow(row)
     atomic_write_text(out / TABLE, buffer.getvalue())
 

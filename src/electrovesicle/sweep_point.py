@@ -40,6 +40,8 @@ class PointOutcome:
         reason: the run's status text (e.g. ``equilibrium``, ``failed: step below dt_min ...``) or the error.
         summary: the summary of the run (the final level's for a ramp), or None.
         wall_time_s: wall time of the point on its worker (s), None when unknown.
+        cpu_time_s: CPU time of the worker process during the point (s); below ``wall_time_s`` when the
+            worker had to share its core.
         levels_done: ramp levels with a summary (0 for a run).
     """
 
@@ -48,6 +50,7 @@ class PointOutcome:
     summary: dict[str, Any] | None
     wall_time_s: float | None = None
     levels_done: int = 0
+    cpu_time_s: float | None = None
 
 
 def single_thread() -> dict[str, str | int | None]:
@@ -110,13 +113,14 @@ def point_state(folder: Path, mode: str, levels: list[float] | None) -> PointOut
     else:
         status, reason, summary = _finished_run(folder)
         done = 0
-    wall = None
+    wall = cpu = None
     if status != "pending":
         try:
-            wall = float(json.loads((folder / POINT_FILE).read_text())["wall_time_s"])
+            record = json.loads((folder / POINT_FILE).read_text())
+            wall, cpu = float(record["wall_time_s"]), float(record["cpu_time_s"])
         except (OSError, ValueError, KeyError, TypeError):
-            wall = None
-    return PointOutcome(status, reason, summary, wall, done)
+            pass
+    return PointOutcome(status, reason, summary, wall, done, cpu)
 
 
 def _run_point(folder: Path, config: Config, mode: str, levels: list[float] | None) -> None:
@@ -149,20 +153,21 @@ def execute_point(folder: str, config: Config, mode: str, levels: list[float] | 
     """
     threads = single_thread()
     path = Path(folder)
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     try:
         _run_point(path, config, mode, levels)
         error = None
     except Exception as exc:  # a point's error must not stop the sweep: it is recorded instead
         log.warning("point %s raised:\n%s", path.name, traceback.format_exc())
         error = f"error: {type(exc).__name__}: {exc}".replace("\n", " ")
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu_start
     outcome = point_state(path, mode, levels) if error is None else PointOutcome("failed", error, None)
     if error is None and outcome.status == "pending":
         outcome = PointOutcome("failed", f"error: the point did not finish ({outcome.reason})", None)
-    outcome.wall_time_s = wall
+    outcome.wall_time_s, outcome.cpu_time_s = wall, cpu
     path.mkdir(parents=True, exist_ok=True)
     record = {"name": path.name, "status": outcome.status, "reason": outcome.reason, "wall_time_s": wall}
+    record["cpu_time_s"] = cpu
     extra = {"config": config_to_dict(config), "pid": os.getpid(), "threads": threads}
     write_json_atomic(path / POINT_FILE, {**record, **extra})
     return outcome
