@@ -36,10 +36,11 @@ def run_table(target: Target, summaries: Sequence[dict[str, Any]]) -> str:
     lines: list[str] = []
     if target.scalars:
         lines += ["| quantity | ours | paper | ours / paper |", "|---|---|---|---|"]
-        for s in target.scalars:
-            ours = _value(summaries[0], s.key)
-            ratio = _num(float(ours) / s.paper) if ours is not None and s.paper else "-"
-            lines.append(f"| {s.label} ({s.unit}) | {_num(ours, s.scale)} | {_num(s.paper, s.scale)} | {ratio} |")
+        for scalar in target.scalars:
+            ours = _value(summaries[0], scalar.key)
+            ratio = _num(float(ours) / scalar.paper) if ours is not None and scalar.paper else "-"
+            row = f"| {scalar.label} ({scalar.unit}) | {_num(ours, scalar.scale)} | {_num(scalar.paper, scalar.scale)}"
+            lines.append(f"{row} | {ratio} |")
         lines.append("")
     head = (
         "| run | shape (ours) | shape (paper) | match | aspect | centroid z (um) | F_bm (eV) | F_fm (eV) | F_dm (eV) "

@@ -1,0 +1,238 @@
+"""Sweeps on a local Dask cluster end to end: the folder, resume, failed points, equality with single runs."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import shutil
+
+import pytest
+from conftest import TINY
+from distributed import LocalCluster
+
+from electrovesicle.cli import main
+
+FIELD_TINY = [*TINY, "time.dt0=0.2", "time.dt_min=0.01", "time.t_end=0.6", "output.checkpoint_every=2"]
+GRID = {"field.E0": [0.0, 1.0e4], "media.sigma_i": [0.3, 1.2]}
+NAMES = [
+    "field.E0=0__media.sigma_i=0.3",
+    "field.E0=0__media.sigma_i=1.2",
+    "field.E0=10000__media.sigma_i=0.3",
+    "field.E0=10000__media.sigma_i=1.2",
+]
+THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "ELECTROVESICLE_THREADS")
+NOT_COMPARED = ("wall_time_s", "point_wall_time_s", "point_cpu_time_s", "version")
+
+
+def _toml(value):
+    return json.dumps(value)  # numbers, strings and lists of them read the same in TOML
+
+
+def write_spec(path, grid, sets=FIELD_TINY, base="cell-case2", extra=""):
+    lines = [f"base = {_toml(base)}", 'mode = "run"', extra, "[set]"]
+    fixed = dict(item.split("=", 1) for item in sets)  # later items win, as with repeated --set
+    lines += [f'"{key}" = {value}' for key, value in fixed.items()]
+    lines += ["[grid]", *[f'"{key}" = {_toml(values)}' for key, values in grid.items()]]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def rows(out):
+    with open(out / "sweep.csv") as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.fixture(scope="module")
+def sweep_2x2(tmp_path_factory):
+    root = tmp_path_factory.mktemp("sweep")
+    spec = write_spec(root / "spec.toml", GRID)
+    out = root / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "2", "--no-progress"]) == 0
+    return spec, out
+
+
+def test_two_by_two_sweep_writes_one_folder_per_point_and_the_index(sweep_2x2):
+    _, out = sweep_2x2
+    table = rows(out)
+    assert [r["point"] for r in table] == NAMES
+    assert all(r["status"] == "finished" and r["reason"] == "reached t_end" for r in table)
+    assert [(float(r["field.E0"]), float(r["media.sigma_i"])) for r in table] == [
+        (0.0, 0.3),
+        (0.0, 1.2),
+        (1e4, 0.3),
+        (1e4, 1.2),
+    ]
+    for r in table:
+        summary = json.loads((out / r["point"] / "summary.json").read_text())
+        assert summary["E0_V_per_m"] == float(r["field.E0"])
+        assert float(r["bending_energy_J"]) == summary["bending_energy_J"] and r["shape_class"] == "sphere"
+        assert float(r["point_wall_time_s"]) > 0 and 0 < float(r["point_cpu_time_s"]) < 2 * float(
+            r["point_wall_time_s"]
+        )
+        threads = json.loads((out / r["point"] / "sweep_point.json").read_text())["threads"]
+        assert threads == {**dict.fromkeys(THREAD_VARIABLES, "1"), "ngsolve_threads": 1}
+        config = (out / r["point"] / "config.toml").read_text()
+        assert f"sigma_i = {float(r['media.sigma_i'])!r}" in config and "t_end = 0.6" in config
+    # the field makes a difference, and sigma_i changes the field's energy
+    e = {r["point"]: float(r["membrane_dielectric_energy_J"]) for r in table}
+    assert e[NAMES[0]] == e[NAMES[1]] == 0.0 and e[NAMES[2]] < 0 and e[NAMES[3]] < 0 and e[NAMES[2]] != e[NAMES[3]]
+    assert (out / "diagram.png").stat().st_size > 5000  # two numeric axes: drawn at the end of the sweep
+    manifest = json.loads((out / "sweep.json").read_text())
+    assert manifest["grid"] == GRID and manifest["points"] == NAMES and manifest["mode"] == "run"
+
+
+def test_sweep_points_equal_single_runs(sweep_2x2, tmp_path, monkeypatch):
+    """Every point against ``electrovesicle run`` of the same config in this process (summary to 1e-10).
+
+    Same thread count as the workers (one): NGSolve's threaded assembly changes results at round-off,
+    which matters for quantities that are zero by symmetry (the centroid).
+    """
+    monkeypatch.setenv("ELECTROVESICLE_THREADS", "1")
+    _, out = sweep_2x2
+    sets = [a for s in FIELD_TINY for a in ("--set", s)]
+    for r in rows(out):
+        point = ["--set", f"field.E0={r['field.E0']}", "--set", f"media.sigma_i={r['media.sigma_i']}"]
+        single = tmp_path / r["point"]
+        assert main(["run", "cell-case2", *sets, *point, "--out", str(single), "--no-progress"]) == 0
+        ref = json.loads((single / "summary.json").read_text())
+        got = json.loads((out / r["point"] / "summary.json").read_text())
+        assert set(got) == set(ref)
+        for key, value in ref.items():
+            if key in NOT_COMPARED:
+                continue
+            if isinstance(value, float):
+                assert math.isclose(got[key], value, rel_tol=1e-10, abs_tol=1e-300), (r["point"], key)
+            else:
+                assert got[key] == value, (r["point"], key)
+
+
+def test_resume_reruns_only_the_missing_point(sweep_2x2, tmp_path):
+    spec, done = sweep_2x2
+    out = tmp_path / "copy"
+    shutil.copytree(done, out)
+    shutil.rmtree(out / NAMES[1])
+    stamps = {name: (out / name / "summary.json").stat().st_mtime_ns for name in NAMES if name != NAMES[1]}
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "2", "--no-progress"]) == 2  # not empty
+    assert main(["sweep", str(spec), "--out", str(out), "--resume", "--workers", "0"]) == 2
+    with LocalCluster(n_workers=1, threads_per_worker=1, host="127.0.0.1", dashboard_address="127.0.0.1:0") as cluster:
+        address = cluster.scheduler_address  # an existing cluster, as with dask scheduler / dask worker
+        assert main(["sweep", str(spec), "--out", str(out), "--resume", "--scheduler", address, "--workers", "1"]) == 2
+        assert main(["sweep", str(spec), "--out", str(out), "--resume", "--scheduler", address, "--no-progress"]) == 0
+    assert {name: (out / name / "summary.json").stat().st_mtime_ns for name in stamps} == stamps
+    assert (out / NAMES[1] / "summary.json").is_file()
+    for got, ref in zip(rows(out), rows(done), strict=True):
+        assert {k: v for k, v in got.items() if k not in NOT_COMPARED} == {
+            k: v for k, v in ref.items() if k not in NOT_COMPARED
+        }
+    # a finished sweep resumes without running anything; another grid is refused
+    before = (out / "sweep.csv").read_text()
+    assert main(["sweep", str(spec), "--out", str(out), "--resume", "--no-progress"]) == 0
+    assert (out / "sweep.csv").read_text() == before
+    other = write_spec(tmp_path / "other.toml", {"field.E0": [0.0, 2.0e4], "media.sigma_i": [0.3, 1.2]})
+    assert main(["sweep", str(other), "--out", str(out), "--resume", "--no-progress"]) == 2
+
+
+def test_failed_points_are_recorded_and_the_others_complete(sweep_2x2, tmp_path):
+    _, done = sweep_2x2
+    good = str(done / NAMES[0])
+    grid = {"initial.from": [good, str(tmp_path / "nowhere")], "time.newton_max_iter": [1, 12]}
+    spec = write_spec(tmp_path / "fail.toml", grid, sets=[*FIELD_TINY, 'initial.shape="from"'])
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "2", "--no-progress"]) == 3
+    table = {(r["initial.from"] == good, r["time.newton_max_iter"]): r for r in rows(out)}
+    assert table[True, "12"]["status"] == "finished"
+    assert table[True, "1"]["status"] == "failed" and table[True, "1"]["reason"].startswith("failed: step below dt_min")
+    for iters in ("1", "12"):
+        assert table[False, iters]["status"] == "failed"
+        assert table[False, iters]["reason"].startswith("error: ConfigError: initial.from")
+    # resume keeps the point whose run failed (its folder says so) and retries the ones that raised
+    failed_run = out / table[True, "1"]["point"] / "status.json"
+    stamp = failed_run.stat().st_mtime_ns
+    assert main(["sweep", str(spec), "--out", str(out), "--resume", "--workers", "1", "--no-progress"]) == 3
+    assert failed_run.stat().st_mtime_ns == stamp
+    assert json.loads((out / table[False, "1"]["point"] / "sweep_point.json").read_text())["status"] == "failed"
+
+
+SPEC_ERRORS = [
+    ('base = "cell-case2"\n[grdi]\n"field.E0" = [1.0]\n', "unknown key 'grdi'; did you mean 'grid'?"),
+    ('base = "cell-case2"\n[grid]\n"media.sigma_x" = [1.0]\n', "unknown key media.sigma_x; did you mean"),
+    ('base = "cell-case2"\n[grid]\n"media.sigma_i" = [0.3, -1.0]\n', "media.sigma_i = -1.0 is out of range"),
+    ('base = "cell-case2"\n[grid]\n"media.sigma_i" = "1:0:1"\n', "needs STEP > 0"),
+    ('base = "cell-case2"\n[set]\n"time.dt0" = 1e3\n', "time.dt0 = 1000 s must lie in"),
+    ('base = "cell-case2"\nmode = "ramp"\n', "needs [ramp] E0"),
+    ('base = "cell-case9"\n', "neither a preset; did you mean 'cell-case3'?"),
+    ('base = "cell-case2"\n[set]\n"field.E0" = 1.0\n[grid]\n"field.E0" = [2.0]\n', "in both [set] and [grid]"),
+]
+
+
+def test_dry_run_lists_the_points_and_writes_nothing(tmp_path, capsys):
+    spec = write_spec(tmp_path / "spec.toml", GRID)
+    assert main(["sweep", str(spec), "--out", str(tmp_path / "out"), "--dry-run"]) == 0
+    assert capsys.readouterr().out.splitlines() == [*NAMES, f"4 points, mode run; would write {tmp_path / 'out'}"]
+    assert not (tmp_path / "out").exists()
+
+
+@pytest.mark.parametrize(("body", "message"), SPEC_ERRORS)
+def test_spec_errors_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, body, message):
+    spec = tmp_path / "bad.toml"
+    spec.write_text(body)
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--no-progress"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1, err
+    assert not out.exists()
+
+
+def test_diagram_cli_writes_a_png(sweep_2x2, tmp_path):
+    from PIL import Image
+
+    _, out = sweep_2x2
+    png = tmp_path / "diagram.png"
+    assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigma_i", "--out", str(png)]) == 0
+    with Image.open(png) as image:
+        assert image.size[0] > 300 and image.size[1] > 200
+    assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigmai"]) == 2
+
+
+def test_ramp_sweep_records_the_final_level_and_diagrams_every_level(tmp_path):
+    spec = write_spec(tmp_path / "ramp.toml", {"media.sigma_i": [1.2]}, extra='[ramp]\nE0 = "0:1e4:1e4"')
+    spec.write_text(spec.read_text().replace('mode = "run"', 'mode = "ramp"'))
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
+    (row,) = rows(out)
+    assert row["point"] == "media.sigma_i=1.2" and row["status"] == "finished" and row["levels_done"] == "2"
+    assert float(row["E0_V_per_m"]) == 1e4
+    with open(out / row["point"] / "ramp.csv") as f:
+        levels = list(csv.DictReader(f))
+    assert float(row["bending_energy_J"]) == float(levels[-1]["bending_energy_J"])
+    from electrovesicle.diagram import load_table
+
+    per_level = load_table(out, per_level=True)
+    assert [float(r["field.E0"]) for r in per_level] == [0.0, 1e4]
+    png = tmp_path / "levels.png"
+    assert main(["diagram", str(out), "--x", "field.E0", "--y", "media.sigma_i", "--out", str(png)]) == 0
+    assert png.stat().st_size > 5000
+
+
+def test_a_task_that_dies_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatch):
+    """A task error outside the point's own guard (a lost worker, say) becomes a failed row; run_sweep(client=)."""
+    from distributed import Client
+
+    import electrovesicle.sweep as sweep_module
+
+    original = sweep_module.execute_point
+
+    def dies_on_high_sigma(folder, config, mode, levels):
+        if config.media.sigma_i > 1.0:
+            raise RuntimeError("worker lost (injected)")
+        return original(folder, config, mode, levels)
+
+    monkeypatch.setattr(sweep_module, "execute_point", dies_on_high_sigma)
+    spec = write_spec(tmp_path / "spec.toml", {"media.sigma_i": [0.3, 1.2]})
+    cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+    with cluster, Client(cluster) as client:  # threads in this process, so the patch reaches the task
+        result = sweep_module.run_sweep(spec, tmp_path / "out", client=client)
+    assert result.failed == ["media.sigma_i=1.2"]
+    assert result.outcomes["media.sigma_i=1.2"].reason == "error: RuntimeError: worker lost (injected)"
+    assert [r["status"] for r in rows(tmp_path / "out")] == ["finished", "failed"]
