@@ -89,6 +89,9 @@ def _reproduce_target(target: Target, out: Path, quick: bool, resume: bool, prog
         folders.append(folder)
         labels.append(variant.label)
     save_montage(folders, labels, out / f"{target.name}.png")
+    histories = folders[0] / "figures" / "histories.png"
+    if histories.is_file():  # the paper's panels (b)-(g): energies, A, V, dp, gamma over time
+        shutil.copyfile(histories, out / f"{target.name}_histories.png")
     failed = any(str(s.get("status", "")).startswith("failed") for s in summaries)
     return run_table(target, summaries), failed
 
