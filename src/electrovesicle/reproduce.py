@@ -47,7 +47,7 @@ def target_names() -> list[str]:
 
 
 def _config(target: Target, overrides: tuple[str, ...], quick: bool, quick_mesh: str | None = None) -> Config:
-    extra = list(QUICK_OVERRIDES) if quick else []
+    extra = [*QUICK_OVERRIDES, *target.quick_overrides] if quick else []
     if quick_mesh is not None:
         extra.append(quick_mesh)
     return apply_overrides(PRESETS[target.preset], [*target.overrides, *overrides, *extra])

@@ -66,6 +66,7 @@ class Target:
         levels: field levels of a ramp (V/m).
         level_classes: the paper's shape class per ramp level (``None``: not stated).
         variants: runs of a "run" target.
+        quick_overrides: applied after :data:`QUICK_OVERRIDES` with ``--quick`` (e.g. a coarser mesh for a larger box).
         scalars: the paper's numbers (first variant of a "run" target).
         notes: what the paper says in words (quoted in the table).
     """
@@ -80,6 +81,7 @@ class Target:
     variants: tuple[Variant, ...] = (Variant("run"),)
     scalars: tuple[PaperScalar, ...] = ()
     notes: str = ""
+    quick_overrides: tuple[str, ...] = ()
 
 
 _FBM = PaperScalar("bending_energy_J", "F_bm final", 165.0 * EV, "eV", 1 / EV)
@@ -136,6 +138,7 @@ _TARGET_LIST = [
         overrides=("mesh.h=1.95e-6", "phase_field.b=1.3e-6", *FIELD_STEPPING),
         levels=tuple(i * 5.0e4 for i in range(5)),
         level_classes=("sphere", None, None, None, "drum"),
+        quick_overrides=("mesh.h=4.0e-6", "phase_field.b=2.0e-6"),
         notes="sphere -> drum (Riske & Dimova). Mesh: the paper gives no mesh for this box (156 um); we use its "
         "40 x 80 elements (h = 1.95 um) with b = 1.3 um (b / h as on the Cell mesh).",
     ),
