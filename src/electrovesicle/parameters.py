@@ -133,6 +133,16 @@ class Membrane(_Section):
     sigma_m: float = _p(3.0e-7, "S/m", "membrane conductivity", lo=0)
     eps_m: float = _p(4.4e-11, "F/m", "membrane permittivity", lo=0)
 
+    @property
+    def capacitance(self) -> float:
+        """Membrane capacitance per area Cm = eps_m / d0 (F/m^2), derived, not an input."""
+        return self.eps_m / self.d0
+
+    @property
+    def conductance(self) -> float:
+        """Membrane conductance per area Gm = sigma_m / d0 (S/m^2), derived, not an input."""
+        return self.sigma_m / self.d0
+
 
 @dataclass(frozen=True)
 class Media(_Section):
@@ -150,7 +160,18 @@ class Field(_Section):
     """Applied field between the electrodes, E0 = 2 phi0 / L."""
 
     SECTION = "field"
-    E0: float = _p(0.0, "V/m", "applied field strength", lo=0, lo_open=False)
+    E0: float = _p(0.0, "V/m", "applied field strength (peak amplitude for AC)", lo=0, lo_open=False)
+    # issue 6: electromechanics model and AC frequency (docs/model.md section 12)
+    model: str = _p(
+        "paper",
+        "-",
+        "paper: variation of F_dm, F_fm at fixed phi (paper eqs 20, 23); maxwell: Maxwell-stress traction of a "
+        "leaky capacitive membrane (Cm = eps_m/d0, Gm = sigma_m/d0)",
+        choices=("paper", "maxwell"),
+    )
+    frequency: float = _p(
+        0.0, "Hz", "AC frequency of the applied field (0 = DC); maxwell model only", lo=0, lo_open=False
+    )
 
 
 @dataclass(frozen=True)
@@ -290,6 +311,10 @@ class Config:
             )
         if t.grow_below > t.rtol:
             raise ConfigError(f"time.grow_below = {t.grow_below:g} must not exceed time.rtol = {t.rtol:g}")
+        if self.field.frequency > 0.0 and self.field.model != "maxwell":
+            raise ConfigError(
+                f"field.frequency = {self.field.frequency:g} Hz needs field.model = 'maxwell'; allowed 0 for 'paper'"
+            )
         if self.initial.shape == "from" and not self.initial.from_run:
             raise ConfigError("initial.from must name a run folder when initial.shape = 'from'")
 

@@ -1,0 +1,140 @@
+"""Time-averaged Maxwell stress and the membrane's normal traction (issue 6; docs/model.md §12.3, validation.md §8).
+
+T = eps (E E - |E|^2 I / 2) for DC, <T> = Re(eps (E E* - |E|^2 I / 2)) / 2 for a phasor E of an AC field. The
+membrane's outward normal traction is the jump of T_nn = c eps (|E_n|^2 - |E_t|^2) (c = 1/2 DC, 1/4 AC) between
+the electrolyte faces, t_n = T_nn(outer face) - T_nn(inner face). In the diffuse model the faces are reconstructed
+from the bulk potential (docs/model.md §12.3): the face potentials are extrapolated along the normal from three
+points beyond the layer, E_t is their derivative along the contour, and E_n follows from the membrane's current law
+kappa*_o E_n^o = kappa*_i E_n^i = Y dV with Y = Gm + i omega Cm and dV the extrapolated transmembrane voltage.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import ngsolve as ng
+import numpy as np
+from numpy.polynomial import legendre
+
+from .maxwell_potential import LeakyMedia, sharp_sphere_coefficients
+
+__all__ = [
+    "FACE_OFFSETS",
+    "InterfaceTraction",
+    "interface_traction",
+    "legendre_amplitudes",
+    "membrane_traction",
+    "sharp_sphere_traction",
+    "stress_tensor",
+]
+
+CF = Any
+FACE_OFFSETS = (4.0, 5.0, 6.0)
+"""Distances (in b) from the C = 0 contour at which the bulk potential is sampled; C = +-0.993 at 4 b."""
+
+
+def stress_tensor(eps: CF, E: CF, ac: bool) -> CF:
+    """Maxwell stress eps (E E - |E|^2 I/2) (DC) or its time average Re(eps (E E* - E.E* I/2)) / 2 (AC phasor E)."""
+    if not ac:
+        return eps * (ng.OuterProduct(E, E) - 0.5 * (E * E) * ng.Id(2))
+    Ec = ng.Conj(E)
+    return 0.5 * (eps * (ng.OuterProduct(E, Ec) - 0.5 * (E * Ec) * ng.Id(2))).real
+
+
+def membrane_traction(
+    En_o: np.ndarray, Et_o: np.ndarray, En_i: np.ndarray, Et_i: np.ndarray, eps_o: float, eps_i: float, ac: bool
+) -> np.ndarray:
+    """Outward normal traction T_nn(outer face) - T_nn(inner face) (Pa for SI inputs: F/m and V/m)."""
+    c = 0.25 if ac else 0.5
+    outer = eps_o * (np.abs(En_o) ** 2 - np.abs(Et_o) ** 2)
+    inner = eps_i * (np.abs(En_i) ** 2 - np.abs(Et_i) ** 2)
+    return np.asarray(c * (outer - inner), dtype=float)
+
+
+def sharp_sphere_traction(R: float, E0: float, media: LeakyMedia) -> tuple[float, float]:
+    """P0 and P2 amplitudes (Pa) of the sharp-interface traction on a sphere (docs/validation.md §8, eq V8.4).
+
+    t_n = c E0^2 [eps_o (|1 - 2D|^2 cos^2 - |1 + D|^2 sin^2) - eps_i |A|^2 (cos^2 - sin^2)] with A, D of
+    :func:`sharp_sphere_coefficients`, so t_2 = (2/3) c E0^2 [eps_o (|1 - 2D|^2 + |1 + D|^2) - 2 eps_i |A|^2].
+
+    Args:
+        R: radius (m); E0: applied field amplitude (V/m); media: constants (SI).
+    """
+    A, D, _ = sharp_sphere_coefficients(R, media)
+    c = 0.25 if media.omega > 0 else 0.5
+    n2, t2, i2 = abs(1 - 2 * D) ** 2, abs(1 + D) ** 2, abs(A) ** 2
+    p0 = c * E0**2 * (media.eps_o * (n2 - 2 * t2) + media.eps_i * i2) / 3.0
+    p2 = c * E0**2 * 2.0 / 3.0 * (media.eps_o * (n2 + t2) - 2.0 * media.eps_i * i2)
+    return float(p0), float(p2)
+
+
+@dataclass(frozen=True)
+class InterfaceTraction:
+    """Face fields and traction along a contour (SI: V, V/m, Pa)."""
+
+    tmv: np.ndarray  # phi(inner face) - phi(outer face)
+    En_o: np.ndarray
+    Et_o: np.ndarray
+    En_i: np.ndarray
+    Et_i: np.ndarray
+    traction: np.ndarray
+
+
+def _extrapolate(values: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Quadratic extrapolation to offset 0 of values (k, N) sampled at offsets (k,)."""
+    weights = np.array([np.prod([-o / (s - o) for o in offsets if o != s]) for s in offsets])
+    return np.asarray(np.tensordot(weights, values, axes=1))
+
+
+def interface_traction(
+    phi: CF,
+    mesh: ng.Mesh,
+    points: np.ndarray,
+    normals: np.ndarray,
+    arclength: np.ndarray,
+    b: float,
+    media: LeakyMedia,
+) -> InterfaceTraction:
+    """Reconstruct the membrane faces from the bulk potential and evaluate the traction (module docstring).
+
+    Args:
+        phi: potential (V; complex phasor if AC), on ``mesh`` (um).
+        points: (N, 2) contour points (r, z) of C = 0 (um), ordered along the contour.
+        normals: (N, 2) outward unit normals.
+        arclength: (N,) arclength along the contour (um).
+        b: interface width (um).
+        media: constants (SI).
+    """
+    offsets = b * np.asarray(FACE_OFFSETS)
+    dtype = complex if media.omega > 0 else float
+
+    def face(sign: float) -> np.ndarray:
+        rows = []
+        for s in offsets:
+            q = points + sign * s * normals
+            q[:, 0] = np.maximum(q[:, 0], 0.0)
+            rows.append(np.asarray(phi(mesh(q[:, 0], q[:, 1])), dtype=dtype).ravel())
+        return _extrapolate(np.array(rows), offsets)
+
+    phi_o, phi_i = face(+1.0), face(-1.0)
+    tmv = phi_i - phi_o
+    ki, _, ko = media.kappa()
+    Y = complex(media.conductance, media.omega * media.capacitance)
+    um = 1.0e-6
+    Et_o = -np.gradient(phi_o, arclength * um)
+    Et_i = -np.gradient(phi_i, arclength * um)
+    En_o, En_i = Y * tmv / ko, Y * tmv / ki
+    traction = membrane_traction(En_o, Et_o, En_i, Et_i, media.eps_o, media.eps_i, media.omega > 0)
+    return InterfaceTraction(tmv, En_o, Et_o, En_i, Et_i, traction)
+
+
+def legendre_amplitudes(theta: np.ndarray, values: np.ndarray, degrees: tuple[int, ...] = (0, 2)) -> list[float]:
+    """Amplitudes t_l = (2l+1)/2 int_0^pi t(theta) P_l(cos theta) sin(theta) d theta (trapezoid rule in theta)."""
+    out = []
+    for lval in degrees:
+        coef = np.zeros(lval + 1)
+        coef[lval] = 1.0
+        integrand = values * legendre.legval(np.cos(theta), coef) * np.sin(theta)
+        out.append(float((2 * lval + 1) / 2.0 * np.trapezoid(integrand, theta)))
+    return out
