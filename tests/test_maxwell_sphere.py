@@ -14,7 +14,12 @@ from test_potential import graded_nodes
 
 from electrovesicle.initial import sphere_distance, tanh_profile
 from electrovesicle.maxwell_potential import LeakyMedia, MaxwellPotentialSolver, sharp_sphere_coefficients
-from electrovesicle.maxwell_stress import interface_traction, legendre_amplitudes, sharp_sphere_traction
+from electrovesicle.maxwell_stress import (
+    interface_traction,
+    legendre_amplitudes,
+    sharp_sphere_traction,
+    sharp_transition_frequency,
+)
 
 CELL = LeakyMedia(0.3, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
 R, E0, HALF = 10.0, 0.01, 100.0  # um, V/um, um
@@ -84,3 +89,41 @@ def test_sphere_traction_is_up_down_symmetric(solutions):
     for b in WIDTHS:
         t = solutions[b, 0.0][2].traction
         assert np.max(np.abs(t - t[::-1])) < 1e-3 * np.max(np.abs(t))
+
+
+def _diffuse_t2(mesh, b, media):
+    theta = np.linspace(0.0, np.pi, 181)
+    points = np.c_[R * np.sin(theta), R * np.cos(theta)]
+    normals = np.c_[np.sin(theta), np.cos(theta)]
+    C = ng.GridFunction(ng.H1(mesh, order=2))
+    C.Set(tanh_profile(sphere_distance(R, 0.0), b))
+    phi = MaxwellPotentialSolver(mesh, HALF, media, b).solve(C, E0)
+    return legendre_amplitudes(theta, interface_traction(phi, mesh, points, normals, R * theta, b, media).traction)[1]
+
+
+def diffuse_transition_frequency(b, media, guess):
+    """Root of the diffuse t2(f) by the secant method in log f (h = b mesh), from guess / 1.25 and guess * 1.25."""
+    mesh = graded_mesh(b, 11.0 + 6 * b)
+    x = [np.log(guess / 1.25), np.log(guess * 1.25)]
+    y = [_diffuse_t2(mesh, b, media.with_frequency(float(np.exp(v)))) for v in x]
+    for _ in range(3):
+        x.append(x[-1] - y[-1] * (x[-1] - x[-2]) / (y[-1] - y[-2]))
+        y.append(_diffuse_t2(mesh, b, media.with_frequency(float(np.exp(x[-1])))))
+    assert abs(y[-1]) < 1e-3 * abs(y[0])
+    return float(np.exp(x[-1]))
+
+
+@pytest.mark.parametrize("ratio", [0.25, 0.1])
+def test_prolate_oblate_transition_frequency_against_theory(ratio):
+    """t2 changes sign at omega tau_m = (2 + x) / (2 sqrt(1 - x^2)) (validation.md §9; exact root of eq V8.4 used).
+
+    Diffuse roots at b = 0.5 and 0.25 um, Richardson b -> 0: within 3 %."""
+    media = LeakyMedia(1.2 * ratio, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
+    f_sharp = sharp_transition_frequency(R * 1e-6, media)
+    tau = media.charging_time(R * 1e-6)
+    closed = (2 + ratio) / (2 * np.sqrt(1 - ratio**2)) / (2 * np.pi * tau)
+    assert abs(f_sharp / closed - 1) < 0.015  # the closed form neglects Gm and eps / sigma
+    roots = {b: diffuse_transition_frequency(b, media, f_sharp) for b in WIDTHS}
+    extrapolated = 2 * roots[WIDTHS[1]] - roots[WIDTHS[0]]
+    assert abs(roots[WIDTHS[1]] / f_sharp - 1) < abs(roots[WIDTHS[0]] / f_sharp - 1)
+    assert abs(extrapolated / f_sharp - 1) < 0.03, (roots, f_sharp)

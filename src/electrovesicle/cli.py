@@ -1,4 +1,4 @@
-"""Command line: ``electrovesicle run | ramp | presets | config``."""
+"""Command line: ``electrovesicle run | ramp | frequency-scan | presets | config``."""
 
 from __future__ import annotations
 
@@ -44,6 +44,13 @@ def _parser() -> argparse.ArgumentParser:
     ramp.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
     ramp.add_argument("--resume", action="store_true", help="continue an interrupted ramp in --out")
     ramp.add_argument("--no-progress", action="store_true", help="no progress bar")
+    scan = sub.add_parser("frequency-scan", help="maxwell model: shape class and aspect ratio vs AC frequency")
+    scan.add_argument("config", help="preset name or FILE.toml")
+    scan.add_argument("--f", dest="frequencies", required=True, help="START:STOP:N in Hz (N points, STOP included)")
+    scan.add_argument("--E0", required=True, type=float, help="field amplitude in V/m")
+    scan.add_argument("--log", action="store_true", help="geometric frequency spacing")
+    scan.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    scan.add_argument("--out", default=None, help="scan folder (default runs/<config name>-frequency-scan)")
     sub.add_parser("presets", help="list the presets")
     cfg = sub.add_parser("config", help="print the resolved TOML of a preset or file")
     cfg.add_argument("config", help="preset name or FILE.toml")
@@ -81,6 +88,22 @@ def _cmd_ramp(args: argparse.Namespace) -> int:
     return EXIT_FAILED_RUN if failed else 0
 
 
+def _cmd_frequency_scan(args: argparse.Namespace) -> int:
+    from .frequency_scan import parse_frequencies, run_frequency_scan
+
+    frequencies = parse_frequencies(args.frequencies, args.log)
+    if not args.E0 >= 0:
+        raise ConfigError(f"--E0 {args.E0!r}: allowed [0, inf) V/m")
+    config = apply_overrides(load_config(args.config), [*args.overrides, "field.model=maxwell"])
+    out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-frequency-scan"
+    scan = run_frequency_scan(config, frequencies, args.E0, out)
+    for row in scan.rows:
+        print(json.dumps({k: row[k] for k in ("frequency_Hz", "status", "shape_class", "aspect_ratio")}))
+    print(f"scan folder: {out}")
+    failed = any(str(row["status"]).startswith("failed") for row in scan.rows)
+    return EXIT_FAILED_RUN if failed else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (0 ok, 2 bad input, 3 failed run)."""
     parser = _parser()
@@ -102,6 +125,8 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         if args.command == "ramp":
             return _cmd_ramp(args)
+        if args.command == "frequency-scan":
+            return _cmd_frequency_scan(args)
         return _cmd_run(args)
     except ConfigError as err:
         print(f"electrovesicle: error: {err}", file=sys.stderr)

@@ -100,6 +100,8 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     observers = list(observers or [])
     start = time.perf_counter()
     problem = PhaseFieldProblem(config)
+    if problem.maxwell is not None:  # issue 6 hook: refresh the Maxwell traction after every accepted step
+        observers.insert(0, problem.maxwell.observer())
     tc, nd, tau = config.time, problem.nd, problem.scales.time
     if resume is None:
         C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None

@@ -26,6 +26,7 @@ __all__ = [
     "legendre_amplitudes",
     "membrane_traction",
     "sharp_sphere_traction",
+    "sharp_transition_frequency",
     "stress_tensor",
 ]
 
@@ -67,6 +68,26 @@ def sharp_sphere_traction(R: float, E0: float, media: LeakyMedia) -> tuple[float
     p0 = c * E0**2 * (media.eps_o * (n2 - 2 * t2) + media.eps_i * i2) / 3.0
     p2 = c * E0**2 * 2.0 / 3.0 * (media.eps_o * (n2 + t2) - 2.0 * media.eps_i * i2)
     return float(p0), float(p2)
+
+
+def sharp_transition_frequency(R: float, media: LeakyMedia, f_min: float = 1e2, f_max: float = 1e9) -> float:
+    """Lowest frequency (Hz) where the sharp traction's P2 amplitude changes sign (prolate -> oblate), or nan.
+
+    For eps_i = eps_o, Gm -> 0 and omega eps << sigma, t2 = 0 at omega tau_m = (2 + x) / (2 sqrt(1 - x^2)),
+    x = sigma_i / sigma_o < 1 (docs/validation.md §9); this function solves eq V8.4 exactly.
+    """
+    from scipy.optimize import brentq
+
+    def t2(log_f: float) -> float:
+        return sharp_sphere_traction(R, 1.0, media.with_frequency(10.0**log_f))[1]
+
+    grid = np.linspace(np.log10(f_min), np.log10(f_max), 401)
+    values = np.array([t2(g) for g in grid])
+    change = np.nonzero(np.sign(values[:-1]) != np.sign(values[1:]))[0]
+    if len(change) == 0:
+        return float("nan")
+    i = int(change[0])
+    return float(10.0 ** brentq(t2, grid[i], grid[i + 1], xtol=1e-12))
 
 
 @dataclass(frozen=True)

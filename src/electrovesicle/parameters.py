@@ -214,6 +214,13 @@ class Constraints(_Section):
         "penalty: paper's rate law eq (38) with restoring penalty c1; fixed: V = V0 exactly; free: dp = 0",
         choices=("penalty", "fixed", "free"),
     )
+    tension: float = _p(
+        0.0,
+        "N/m",
+        "fixed surface tension gamma when area = free (0: tension-free, the default)",
+        lo=0,
+        lo_open=False,
+    )  # issue 6: small-deformation checks at fixed tension
     c1: float = _p(
         1.0e-3,
         "Pa",

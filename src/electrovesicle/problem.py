@@ -17,6 +17,7 @@ import numpy as np
 from . import forms
 from .electric_terms import ElectricTerms
 from .initial import sphere_distance, spheroid_axes, spheroid_distance, tanh_profile
+from .maxwell_coupling import MaxwellCoupling
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .parameters import Config
 from .potential import Conductivities, PotentialSolver, transmembrane_voltages
@@ -58,7 +59,8 @@ class PhaseFieldProblem:
         self.scalar_space = ng.H1(self.mesh, order=2, dirichlet=ELECTRODES_AND_WALL)
         multiplier = ng.NumberSpace(self.mesh)
         components = [self.scalar_space, self.scalar_space, multiplier, multiplier]
-        self.field_on = config.field.E0 > 0.0
+        # issue 6 hook: in field.model = "maxwell" phi is not an unknown (maxwell_coupling.py)
+        self.field_on = config.field.E0 > 0.0 and config.field.model == "paper"
         self.electric = ElectricTerms(self.nd) if self.field_on else None
         if self.field_on:
             media = config.media
@@ -73,6 +75,7 @@ class PhaseFieldProblem:
         self.r = ng.x
         self.dx = energy_measure()
         self.domain_measure = self.integrate(self.r)  # V_1 / (2 pi)
+        self.maxwell = MaxwellCoupling(self) if config.field.model == "maxwell" else None  # issue 6 hook
         # V_0 / (2 pi) and A_0 / (2 pi) in solver units; Parameters, so forms built earlier see updates
         self._target_volume = ng.Parameter(0.0)
         self._target_area = ng.Parameter(0.0)
@@ -184,6 +187,8 @@ class PhaseFieldProblem:
             a += self.electric.c_row(C, P, grad_phi, v, ng.grad(v)) * r * dx
             a += self.electric.p_row(ng.grad(C), grad_phi, q) * r * dx
             a += self.electric.phi_row(C, grad_phi, grad_w) * r * conduction_measure()
+        if self.maxwell is not None:  # issue 6 hook: Maxwell traction, docs/model.md §12.4
+            a += self.maxwell.c_row(C, v) * r * dx
         volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
         mode = config.constraints.volume
         if mode == "fixed":
@@ -196,7 +201,8 @@ class PhaseFieldProblem:
             area_excess = forms.area_density(ng.grad(C), nd.b) - self._target_area / self.domain_measure  # L_2
             a += area_excess * mu * r * dx
         else:
-            a += gam * mu * r / self.domain_measure * dx
+            tension = config.constraints.tension / self.scales.tension  # issue 6 hook: fixed gamma (default 0)
+            a += (gam - tension) * mu * r / self.domain_measure * dx
         return a
 
     # ------------------------------------------------------------------ observables

@@ -20,7 +20,7 @@ from typing import Any
 from .api import run
 from .config_io import config_to_dict
 from .output import atomic_write_text, prepare_run_dir, write_json_atomic
-from .parameters import Config, ConfigError, Field
+from .parameters import Config, ConfigError
 from .results import load_run
 
 __all__ = ["RampResult", "level_dir", "parse_levels", "run_ramp"]
@@ -60,7 +60,7 @@ def level_dir(out: Path, index: int, E0: float) -> Path:
 
 
 def _level_config(base: Config, E0: float, previous: Path | None) -> Config:
-    cfg = dataclasses.replace(base, field=Field(E0=E0))
+    cfg = dataclasses.replace(base, field=dataclasses.replace(base.field, E0=E0))  # keeps model, frequency
     if previous is not None:
         cfg = dataclasses.replace(cfg, initial=dataclasses.replace(cfg.initial, shape="from", from_run=str(previous)))
     return cfg
