@@ -45,3 +45,54 @@ def test_maxwell_mode_has_no_potential_unknown_and_a_nonzero_traction():
     # DC, nearly insulating membrane: t_n ~ 0 at the poles (E_n ~ 0, E_t = 0) and -eps E_t^2 / 2 < 0 at the
     # equator: a positive P2 part, pulling towards a prolate shape
     assert top.traction[0] > top.traction[len(top.traction) // 2]
+
+
+WEAK = [
+    "mesh.h=7.5e-7",  # h = b: the COARSE mesh (h = 2b) has an oblate field-free equilibrium (aspect 0.936)
+    "phase_field.b=7.5e-7",
+    "membrane.c0=0",
+    "constraints.area=free",
+    "constraints.tension=1e-8",  # gamma R^2 / k = 10
+    "constraints.volume=fixed",
+    "geometry.W=4e-5",
+    "geometry.L=4e-5",
+    "field.model=maxwell",
+]
+
+
+def _p2_shape_amplitude(problem, u):
+    from electrovesicle.maxwell_stress import legendre_amplitudes
+    from electrovesicle.observables import observe
+
+    contour = observe(problem, u).contour
+    theta = np.arctan2(contour[:, 0], contour[:, 1])
+    a0, a2 = legendre_amplitudes(theta, np.hypot(contour[:, 0], contour[:, 1]))
+    return a2 / a0
+
+
+@pytest.mark.slow
+def test_weak_field_deformation_against_small_deformation_theory():
+    """u2 = t2 R^3 / (k (l+2)(l-1)(l(l+1) + gamma R^2/k)), l = 2, at fixed tension (validation.md §10).
+
+    Equilibria by direct Newton (the flow's fixed point), DC Cell set at E0 = 500 V/m; t2 is the diffuse model's
+    own self-consistent traction, u2 the P2 amplitude of r(theta)/R minus that of the field-free equilibrium."""
+    from electrovesicle.equilibrium import solve_equilibrium
+    from electrovesicle.maxwell_stress import legendre_amplitudes
+
+    base = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), WEAK))
+    rest = solve_equilibrium(base, base.initial_state())
+    assert rest.converged
+    u2_rest = _p2_shape_amplitude(base, rest.u)
+    assert abs(u2_rest) < 2e-3
+    problem = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), [*WEAK, "field.E0=500"]))
+    eq = solve_equilibrium(problem, problem.initial_state())
+    assert eq.converged and eq.outer_iterations >= 2
+    coupling = problem.maxwell
+    assert coupling is not None and coupling.last is not None
+    points, _, _ = coupling.contour(eq.u)
+    t2 = legendre_amplitudes(np.arctan2(points[:, 0], points[:, 1]), coupling.last.traction)[1]  # Pa
+    k, R, gamma = 1e-19, 1e-5, 1e-8
+    u2_theory = t2 * R**3 / (k * 4 * 1 * (6 + gamma * R**2 / k))
+    u2 = _p2_shape_amplitude(problem, eq.u) - u2_rest
+    assert 0.01 < u2_theory < 0.05  # weak: a few % deformation
+    assert abs(u2 / u2_theory - 1) < 0.12, (u2, u2_theory, t2)

@@ -49,6 +49,9 @@ def _parser() -> argparse.ArgumentParser:
     scan.add_argument("--f", dest="frequencies", required=True, help="START:STOP:N in Hz (N points, STOP included)")
     scan.add_argument("--E0", required=True, type=float, help="field amplitude in V/m")
     scan.add_argument("--log", action="store_true", help="geometric frequency spacing")
+    scan.add_argument(
+        "--method", default="flow", choices=("flow", "static"), help="gradient flow (default) or direct equilibrium"
+    )
     scan.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
     scan.add_argument("--out", default=None, help="scan folder (default runs/<config name>-frequency-scan)")
     sub.add_parser("presets", help="list the presets")
@@ -96,7 +99,7 @@ def _cmd_frequency_scan(args: argparse.Namespace) -> int:
         raise ConfigError(f"--E0 {args.E0!r}: allowed [0, inf) V/m")
     config = apply_overrides(load_config(args.config), [*args.overrides, "field.model=maxwell"])
     out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-frequency-scan"
-    scan = run_frequency_scan(config, frequencies, args.E0, out)
+    scan = run_frequency_scan(config, frequencies, args.E0, out, method=args.method)
     for row in scan.rows:
         print(json.dumps({k: row[k] for k in ("frequency_Hz", "status", "shape_class", "aspect_ratio")}))
     print(f"scan folder: {out}")

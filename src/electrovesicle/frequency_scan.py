@@ -1,10 +1,11 @@
 """Shape vs AC frequency in the "maxwell" model: ``electrovesicle frequency-scan`` (issue 6; docs/model.md §12).
 
-Each frequency is an independent run (field.model = "maxwell", field.frequency = f, field.E0 = E0) from the
-configured initial state to equilibrium or t_end; the scan folder receives ``frequency_scan.csv`` (one row per
-frequency: shape class, aspect ratio, reduced volume, multipliers, the sharp-interface traction P2 amplitude of
-the sphere) and ``frequency_scan.png`` (aspect ratio vs frequency, markers by shape class, with the sharp
-prolate-oblate transition frequency of validation.md §9 marked).
+Each frequency is independent (field.model = "maxwell", field.frequency = f, field.E0 = E0), from the configured
+initial state: method "flow" runs the gradient flow to equilibrium or t_end, method "static" solves for the
+flow's fixed point directly (:mod:`electrovesicle.equilibrium`; much cheaper, no stability check). The scan
+folder receives ``frequency_scan.csv`` (one row per frequency: shape class, aspect ratio, reduced volume,
+multipliers, the sharp-interface traction P2 amplitude of the sphere) and ``frequency_scan.png`` (aspect ratio
+vs frequency, markers by shape class, with the sharp prolate-oblate transition frequency of validation.md §9).
 """
 
 from __future__ import annotations
@@ -73,25 +74,47 @@ def _config_at(base: Config, frequency: float, E0: float) -> Config:
     return dataclasses.replace(base, field=field)
 
 
-def run_frequency_scan(base: Config, frequencies: list[float], E0: float, out: Path) -> FrequencyScan:
-    """Relax at each frequency; write CSV and figure into ``out`` (created). E0 in V/m (amplitude)."""
+def _relax(config: Config, method: str) -> tuple[str, str, dict[str, float]]:
+    """(status, shape class, observables) of the equilibrium at one frequency."""
+    if method == "static":
+        from .equilibrium import solve_equilibrium
+        from .observables import observe
+        from .problem import PhaseFieldProblem
+
+        problem = PhaseFieldProblem(config)
+        eq = solve_equilibrium(problem, problem.initial_state())
+        snapshot = observe(problem, eq.u)
+        status = "equilibrium (direct)" if eq.converged else "failed: direct equilibrium did not converge"
+        return status, snapshot.shape_class, {**snapshot.values, "time_s": float("nan")}
     from .driver import simulate
     from .observers import SteadyStateStop
 
+    result = simulate(config, [SteadyStateStop(config.time.equilibrium_tol)])
+    return result.status, result.snapshot.shape_class, result.history[-1]
+
+
+def run_frequency_scan(
+    base: Config, frequencies: list[float], E0: float, out: Path, method: str = "flow"
+) -> FrequencyScan:
+    """Relax at each frequency; write CSV and figure into ``out`` (created). E0 in V/m (amplitude).
+
+    Args:
+        method: "flow" (gradient flow to equilibrium or t_end) or "static" (direct equilibrium).
+    """
+    if method not in ("flow", "static"):
+        raise ConfigError(f"--method {method!r}: allowed 'flow', 'static'")
     out.mkdir(parents=True, exist_ok=True)
     media = LeakyMedia.from_config(base)
     R0 = base.geometry.R0
     rows: list[dict[str, Any]] = []
     for frequency in frequencies:
-        config = _config_at(base, frequency, E0)
-        result = simulate(config, [SteadyStateStop(config.time.equilibrium_tol)])
-        last = result.history[-1]
+        status, shape_class, last = _relax(_config_at(base, frequency, E0), method)
         rows.append(
             {
                 "frequency_Hz": frequency,
                 "E0_V_per_m": E0,
-                "status": result.status,
-                "shape_class": result.snapshot.shape_class,
+                "status": status,
+                "shape_class": shape_class,
                 "aspect_ratio": last["aspect_ratio"],
                 "reduced_volume": last["reduced_volume"],
                 "osmotic_pressure_Pa": last["osmotic_pressure_Pa"],

@@ -29,7 +29,6 @@ __all__ = [
     "LeakyMedia",
     "MaxwellPotentialSolver",
     "admittivity",
-    "axis_tmv",
     "membrane_delta",
     "sharp_sphere_coefficients",
 ]
@@ -183,20 +182,3 @@ def sharp_sphere_coefficients(R: float, media: LeakyMedia) -> tuple[complex, com
     A = Y * R * f / ki
     D = 0.5 * (1.0 - ki * A / ko)
     return A, D, f
-
-
-def axis_tmv(phi: CF, mesh: ng.Mesh, R: float, E0: float, offset: float) -> complex:
-    """Transmembrane voltage at the top pole of a sphere at the origin, from the bulk fields (V, complex).
-
-    Inside, phi = -A E0 z on the axis (uniform field), sampled at z = R - s and continued to R; outside,
-    phi = -E0 (z + D R^3 / z^2) (uniform field plus the sphere's dipole), D fitted at z = R + s and continued to R.
-    Both points lie outside the diffuse layer, so the diffuse layer's own bulk-like resistance is excluded and the
-    result is the sharp-interface jump up to the layer's O(b^2/R) (docs/validation.md §8).
-
-    Args:
-        phi: potential (V); mesh: its mesh; R: radius (um); E0: applied field (V/um); offset: s (um).
-    """
-    inside = complex(phi(mesh(0.0, R - offset)))
-    z = R + offset
-    D = (-complex(phi(mesh(0.0, z))) / E0 - z) * z * z / R**3
-    return complex(inside * R / (R - offset) + E0 * (R + D * R))
