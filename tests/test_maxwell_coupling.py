@@ -96,3 +96,23 @@ def test_weak_field_deformation_against_small_deformation_theory():
     u2 = _p2_shape_amplitude(problem, eq.u) - u2_rest
     assert 0.01 < u2_theory < 0.05  # weak: a few % deformation
     assert abs(u2 / u2_theory - 1) < 0.12, (u2, u2_theory, t2)
+
+
+def test_direct_equilibrium_is_a_fixed_point_of_the_flow():
+    """solve_equilibrium's state does not move under a BDF step of the maxwell flow (field on, TINY mesh)."""
+    from electrovesicle.equilibrium import solve_equilibrium
+    from electrovesicle.stepper import BDFStepper, SolverState
+
+    config = apply_overrides(load_preset("cell-case1"), [*TINY, *WEAK[2:], "field.E0=500"])
+    problem = PhaseFieldProblem(config)
+    u0 = problem.initial_state()
+    eq = solve_equilibrium(problem, u0)
+    assert eq.converged
+    assert problem.maxwell is not None
+    problem.maxwell.update(eq.u)
+    moved = float(np.max(np.abs(problem.nodal_C(eq.u) - problem.nodal_C(u0))))
+    outcome = BDFStepper(problem, 1, 1e-12, 20, 0.8).fixed_step(SolverState(0.0, eq.u), 10.0)
+    assert outcome.state is not None
+    step = float(np.max(np.abs(problem.nodal_C(outcome.state.u) - problem.nodal_C(eq.u))))
+    assert moved > 1e-4  # the field did deform the initial state
+    assert step < 1e-3 * moved, (step, moved)

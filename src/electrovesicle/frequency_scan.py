@@ -144,7 +144,7 @@ def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:
 
 
 def plot_frequency_scan(scan: FrequencyScan, path: Path, title: str = "") -> None:
-    """Aspect ratio vs frequency (log axis), marker = shape class; sharp transition frequency dashed."""
+    """Aspect ratio vs frequency (log axis), marker = shape class (open: not converged); sharp transition dashed."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -158,7 +158,10 @@ def plot_frequency_scan(scan: FrequencyScan, path: Path, title: str = "") -> Non
     for row in scan.rows:
         if row["frequency_Hz"] > 0:
             marker = MARKERS.get(row["shape_class"], "o")
-            ax.plot(row["frequency_Hz"], row["aspect_ratio"], marker, color="k", ms=6)
+            failed = str(row["status"]).startswith("failed")
+            ax.plot(row["frequency_Hz"], row["aspect_ratio"], marker, color="k", ms=6, mfc="none" if failed else "k")
+    if any(str(row["status"]).startswith("failed") for row in scan.rows):
+        ax.plot([], [], "o", color="k", mfc="none", label="not converged")
     for name, marker in MARKERS.items():
         if any(row["shape_class"] == name for row in scan.rows):
             ax.plot([], [], marker, color="k", label=name)
