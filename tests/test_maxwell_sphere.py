@@ -127,3 +127,18 @@ def test_prolate_oblate_transition_frequency_against_theory(ratio):
     extrapolated = 2 * roots[WIDTHS[1]] - roots[WIDTHS[0]]
     assert abs(roots[WIDTHS[1]] / f_sharp - 1) < abs(roots[WIDTHS[0]] / f_sharp - 1)
     assert abs(extrapolated / f_sharp - 1) < 0.03, (roots, f_sharp)
+
+
+def test_membrane_charging_time_is_reproduced(solutions):
+    """tau' = Im(f(0) / f(omega)) / omega at 100 kHz from the diffuse pole TMV vs the sharp tau_m / (1 + R Gm (...)).
+
+    First order in b (+29 % at b = 0.5, +15 % at 0.25 um); extrapolated b -> 0 within 1 %."""
+    omega = 2 * np.pi * 1e5
+    sharp = (
+        sharp_sphere_coefficients(R * 1e-6, CELL)[2] / sharp_sphere_coefficients(R * 1e-6, CELL.with_frequency(1e5))[2]
+    )
+    tau_sharp = sharp.imag / omega
+    assert tau_sharp == pytest.approx(CELL.charging_time(R * 1e-6) / (1 + R * 1e-6 * CELL.conductance * 3.75), rel=1e-3)
+    taus = {b: (solutions[b, 0.0][0] / solutions[b, 1e5][0]).imag / omega for b in WIDTHS}
+    assert abs(taus[WIDTHS[1]] / tau_sharp - 1) < abs(taus[WIDTHS[0]] / tau_sharp - 1)
+    assert abs(_richardson(taus) / tau_sharp - 1) < 0.01, (taus, tau_sharp)
