@@ -116,3 +116,19 @@ def test_direct_equilibrium_is_a_fixed_point_of_the_flow():
     step = float(np.max(np.abs(problem.nodal_C(outcome.state.u) - problem.nodal_C(eq.u))))
     assert moved > 1e-4  # the field did deform the initial state
     assert step < 1e-3 * moved, (step, moved)
+
+
+def test_extension_is_continuous_and_exact_on_the_contour():
+    """On the polyline the extension returns the interpolated values; off it, the value of the foot point."""
+    from electrovesicle.maxwell_coupling import extend_along_normals
+
+    theta = np.linspace(0.0, np.pi, 31)
+    points = np.c_[np.sin(theta), np.cos(theta)]
+    values = np.cos(theta) ** 2
+    on = extend_along_normals(points, points, values)
+    assert np.allclose(on, values, atol=1e-14)
+    # points pushed out along the radius keep the (linearly interpolated) value of their foot
+    mid = 0.5 * (theta[:-1] + theta[1:])
+    x = 1.3 * np.c_[np.sin(mid), np.cos(mid)]
+    expected = 0.5 * (values[:-1] + values[1:])
+    assert np.allclose(extend_along_normals(x, points, values), expected, atol=1e-3)

@@ -7,9 +7,10 @@ The outward normal traction t_n of the membrane (:mod:`electrovesicle.maxwell_st
 
 in the phase equation reproduces that work on the tanh profile, exactly as the osmotic pressure enters F_1 as
 -dp/2 (g = 1/2 on the volume density (1 - C)/2): a traction t_n acts like a local pressure difference
-p_in - p_out = t_n. t_n lives on the C = 0 contour and is extended to the mesh constant along the normals (nearest
-contour point); it is refreshed from the current state after every accepted step (lagged by one step). gamma and dp
-remain the Lagrange multipliers of area and volume; the paper's F_dm and F_fm are not used in this mode.
+p_in - p_out = t_n. t_n lives on the C = 0 contour and is extended to the mesh constant along the normals
+(projection onto the contour polyline, linear interpolation); it is refreshed from the current state after every
+accepted step (lagged by one step). gamma and dp remain the Lagrange multipliers of area and volume; the paper's
+F_dm and F_fm are not used in this mode.
 Solver units: traction in k / um^3.
 """
 
@@ -28,7 +29,7 @@ from .maxwell_stress import InterfaceTraction, interface_traction
 if TYPE_CHECKING:
     from .problem import PhaseFieldProblem
 
-__all__ = ["MaxwellCoupling", "interface_weight"]
+__all__ = ["MaxwellCoupling", "extend_along_normals", "interface_weight"]
 
 CF = Any
 log = logging.getLogger(__name__)
@@ -39,6 +40,30 @@ CONTOUR_POINTS = 181
 def interface_weight(C: CF) -> CF:
     """g(C) = (3/4)(1 - C^2), localized at the interface with int_{-1}^{1} g dC = 1 (docs/model.md eq M7)."""
     return 0.75 * (1.0 - C * C)
+
+
+def extend_along_normals(x: np.ndarray, points: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Values at x (M, 2) of a field given on a polyline (N, 2), constant along the normals.
+
+    Each x is projected onto the nearer of the two segments at its nearest vertex, and the values are interpolated
+    linearly there: a continuous extension (a nearest-vertex one jumps, and the traction loop of
+    :mod:`electrovesicle.equilibrium` can then cycle between two states).
+    """
+    d2 = ((x[:, None, :] - points[None, :, :]) ** 2).sum(axis=2)
+    nearest = np.argmin(d2, axis=1)
+    best_value = values[nearest]
+    best_d2 = d2[np.arange(len(x)), nearest]
+    for shift in (-1, 0):
+        i = np.clip(nearest + shift, 0, len(points) - 2)
+        a, b = points[i], points[i + 1]
+        ab = b - a
+        t = np.clip(((x - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-300), 0.0, 1.0)
+        foot = a + t[:, None] * ab
+        dist = ((x - foot) ** 2).sum(axis=1)
+        closer = dist < best_d2
+        best_d2 = np.where(closer, dist, best_d2)
+        best_value = np.where(closer, (1 - t) * values[i] + t * values[i + 1], best_value)
+    return np.asarray(best_value)
 
 
 class MaxwellCoupling:
@@ -97,8 +122,7 @@ class MaxwellCoupling:
             return
         self.last = interface_traction(phi, p.mesh, points, normals, arclength, p.nd.b, self.media)
         traction = self.last.traction / p.scales.pressure
-        d2 = ((self.vertices[:, None, :] - points[None, :, :]) ** 2).sum(axis=2)
-        self.traction.vec.FV().NumPy()[:] = traction[np.argmin(d2, axis=1)]
+        self.traction.vec.FV().NumPy()[:] = extend_along_normals(self.vertices, points, traction)
         p.set_solution(u)
 
     def observer(self) -> TractionUpdater:
