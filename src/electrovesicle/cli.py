@@ -1,4 +1,4 @@
-"""Command line: ``electrovesicle run | ramp | sweep | diagram | presets | config``."""
+"""Command line: ``electrovesicle run | ramp | reproduce | sweep | diagram | frequency-scan | presets | config``."""
 
 from __future__ import annotations
 
@@ -65,6 +65,16 @@ def _parser() -> argparse.ArgumentParser:
     diagram.add_argument("--x", required=True, help="column on the x axis, e.g. field.E0")
     diagram.add_argument("--y", required=True, help="column on the y axis, e.g. media.sigma_i")
     diagram.add_argument("--out", default=None, help="PNG file (default <folder>/diagram.png)")
+    scan = sub.add_parser("frequency-scan", help="maxwell model: shape class and aspect ratio vs AC frequency")
+    scan.add_argument("config", help="preset name or FILE.toml")
+    scan.add_argument("--f", dest="frequencies", required=True, help="START:STOP:N in Hz (N points, STOP included)")
+    scan.add_argument("--E0", required=True, type=float, help="field amplitude in V/m")
+    scan.add_argument("--log", action="store_true", help="geometric frequency spacing")
+    scan.add_argument(
+        "--method", default="flow", choices=("flow", "static"), help="gradient flow (default) or direct equilibrium"
+    )
+    scan.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    scan.add_argument("--out", default=None, help="scan folder (default runs/<config name>-frequency-scan)")
     sub.add_parser("presets", help="list the presets")
     cfg = sub.add_parser("config", help="print the resolved TOML of a preset or file")
     cfg.add_argument("config", help="preset name or FILE.toml")
@@ -155,6 +165,22 @@ def _cmd_diagram(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_frequency_scan(args: argparse.Namespace) -> int:
+    from .frequency_scan import parse_frequencies, run_frequency_scan
+
+    frequencies = parse_frequencies(args.frequencies, args.log)
+    if not args.E0 >= 0:
+        raise ConfigError(f"--E0 {args.E0!r}: allowed [0, inf) V/m")
+    config = apply_overrides(load_config(args.config), [*args.overrides, "field.model=maxwell"])
+    out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-frequency-scan"
+    scan = run_frequency_scan(config, frequencies, args.E0, out, method=args.method)
+    for row in scan.rows:
+        print(json.dumps({k: row[k] for k in ("frequency_Hz", "status", "shape_class", "aspect_ratio")}))
+    print(f"scan folder: {out}")
+    failed = any(str(row["status"]).startswith("failed") for row in scan.rows)
+    return EXIT_FAILED_RUN if failed else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (0 ok, 2 bad input, 3 failed run)."""
     parser = _parser()
@@ -182,6 +208,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_sweep(args)
         if args.command == "diagram":
             return _cmd_diagram(args)
+        if args.command == "frequency-scan":
+            return _cmd_frequency_scan(args)
         return _cmd_run(args)
     except ConfigError as err:
         print(f"electrovesicle: error: {err}", file=sys.stderr)

@@ -60,7 +60,7 @@ def level_dir(out: Path, index: int, E0: float) -> Path:
 
 
 def _level_config(base: Config, E0: float, previous: Path | None) -> Config:
-    cfg = dataclasses.replace(base, field=dataclasses.replace(base.field, E0=E0))
+    cfg = dataclasses.replace(base, field=dataclasses.replace(base.field, E0=E0))  # keeps model, frequency
     if previous is not None:
         cfg = dataclasses.replace(cfg, initial=dataclasses.replace(cfg.initial, shape="from", from_run=str(previous)))
     return cfg

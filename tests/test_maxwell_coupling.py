@@ -1,0 +1,134 @@
+"""The "maxwell" model in the gradient flow (issue 6; docs/model.md §12.4)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import TINY
+
+from electrovesicle import load_preset
+from electrovesicle.config_io import apply_overrides
+from electrovesicle.driver import simulate
+from electrovesicle.maxwell_coupling import interface_weight
+from electrovesicle.problem import PhaseFieldProblem
+
+SHORT = [*TINY, "time.t_end=4.0"]
+
+
+def test_interface_weight_integrates_to_one_across_the_profile():
+    """int g(C) dC = 1 over [-1, 1], so int t g(C) dC/dn dn = t: the traction's work per displaced volume."""
+    C = np.linspace(-1.0, 1.0, 200001)
+    assert np.trapezoid(interface_weight(C), C) == pytest.approx(1.0, abs=1e-9)
+
+
+def test_maxwell_mode_without_field_is_bitwise_the_field_free_flow():
+    """E0 = 0: the traction field is identically 0, the term adds exact zeros: same states bit for bit."""
+    paper = simulate(apply_overrides(load_preset("cell-case1"), SHORT))
+    maxwell = simulate(apply_overrides(load_preset("cell-case1"), [*SHORT, "field.model=maxwell"]))
+    assert maxwell.problem.maxwell is not None and paper.problem.maxwell is None
+    assert paper.stats.steps == maxwell.stats.steps >= 3
+    assert np.array_equal(paper.state.u, maxwell.state.u)
+
+
+def test_maxwell_mode_has_no_potential_unknown_and_a_nonzero_traction():
+    """With a field, phi is not part of the implicit system (no paper F_dm/F_fm) and t_n is set from the state."""
+    config = apply_overrides(load_preset("cell-case2"), [*TINY, "field.model=maxwell"])
+    problem = PhaseFieldProblem(config)
+    assert not problem.field_on and problem.electric is None
+    assert problem.maxwell is not None
+    u = problem.initial_state()
+    problem.maxwell.update(u)
+    t = problem.maxwell.traction.vec.FV().NumPy()
+    assert np.max(np.abs(t)) > 0.0
+    top = problem.maxwell.last
+    assert top is not None
+    # DC, nearly insulating membrane: t_n ~ 0 at the poles (E_n ~ 0, E_t = 0) and -eps E_t^2 / 2 < 0 at the
+    # equator: a positive P2 part, pulling towards a prolate shape
+    assert top.traction[0] > top.traction[len(top.traction) // 2]
+
+
+WEAK = [
+    "mesh.h=7.5e-7",  # h = b: the COARSE mesh (h = 2b) has an oblate field-free equilibrium (aspect 0.936)
+    "phase_field.b=7.5e-7",
+    "membrane.c0=0",
+    "constraints.area=free",
+    "constraints.tension=1e-8",  # gamma R^2 / k = 10
+    "constraints.volume=fixed",
+    "geometry.W=4e-5",
+    "geometry.L=4e-5",
+    "field.model=maxwell",
+]
+
+
+def _p2_shape_amplitude(problem, u):
+    from electrovesicle.maxwell_stress import legendre_amplitudes
+    from electrovesicle.observables import observe
+
+    contour = observe(problem, u).contour
+    theta = np.arctan2(contour[:, 0], contour[:, 1])
+    a0, a2 = legendre_amplitudes(theta, np.hypot(contour[:, 0], contour[:, 1]))
+    return a2 / a0
+
+
+@pytest.mark.slow
+def test_weak_field_deformation_against_small_deformation_theory():
+    """u2 = t2 R^3 / (k (l+2)(l-1)(l(l+1) + gamma R^2/k)), l = 2, at fixed tension (validation.md §10).
+
+    Equilibria by direct Newton (the flow's fixed point), DC Cell set at E0 = 500 V/m; t2 is the diffuse model's
+    own self-consistent traction, u2 the P2 amplitude of r(theta)/R minus that of the field-free equilibrium."""
+    from electrovesicle.equilibrium import solve_equilibrium
+    from electrovesicle.maxwell_stress import legendre_amplitudes
+
+    base = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), WEAK))
+    rest = solve_equilibrium(base, base.initial_state())
+    assert rest.converged
+    u2_rest = _p2_shape_amplitude(base, rest.u)
+    assert abs(u2_rest) < 2e-3
+    problem = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), [*WEAK, "field.E0=500"]))
+    eq = solve_equilibrium(problem, problem.initial_state())
+    assert eq.converged and eq.outer_iterations >= 2
+    coupling = problem.maxwell
+    assert coupling is not None and coupling.last is not None
+    points, _, _ = coupling.contour(eq.u)
+    t2 = legendre_amplitudes(np.arctan2(points[:, 0], points[:, 1]), coupling.last.traction)[1]  # Pa
+    k, R, gamma = 1e-19, 1e-5, 1e-8
+    u2_theory = t2 * R**3 / (k * 4 * 1 * (6 + gamma * R**2 / k))
+    u2 = _p2_shape_amplitude(problem, eq.u) - u2_rest
+    assert 0.01 < u2_theory < 0.05  # weak: a few % deformation
+    assert abs(u2 / u2_theory - 1) < 0.12, (u2, u2_theory, t2)
+
+
+def test_direct_equilibrium_is_a_fixed_point_of_the_flow():
+    """solve_equilibrium's state does not move under a BDF step of the maxwell flow (field on, TINY mesh)."""
+    from electrovesicle.equilibrium import solve_equilibrium
+    from electrovesicle.stepper import BDFStepper, SolverState
+
+    config = apply_overrides(load_preset("cell-case1"), [*TINY, *WEAK[2:], "field.E0=500"])
+    problem = PhaseFieldProblem(config)
+    u0 = problem.initial_state()
+    eq = solve_equilibrium(problem, u0)
+    assert eq.converged
+    assert problem.maxwell is not None
+    problem.maxwell.update(eq.u)
+    moved = float(np.max(np.abs(problem.nodal_C(eq.u) - problem.nodal_C(u0))))
+    outcome = BDFStepper(problem, 1, 1e-12, 20, 0.8).fixed_step(SolverState(0.0, eq.u), 10.0)
+    assert outcome.state is not None
+    step = float(np.max(np.abs(problem.nodal_C(outcome.state.u) - problem.nodal_C(eq.u))))
+    assert moved > 1e-4  # the field did deform the initial state
+    assert step < 1e-3 * moved, (step, moved)
+
+
+def test_extension_is_continuous_and_exact_on_the_contour():
+    """On the polyline the extension returns the interpolated values; off it, the value of the foot point."""
+    from electrovesicle.maxwell_coupling import extend_along_normals
+
+    theta = np.linspace(0.0, np.pi, 31)
+    points = np.c_[np.sin(theta), np.cos(theta)]
+    values = np.cos(theta) ** 2
+    on = extend_along_normals(points, points, values)
+    assert np.allclose(on, values, atol=1e-14)
+    # points pushed out along the radius keep the (linearly interpolated) value of their foot
+    mid = 0.5 * (theta[:-1] + theta[1:])
+    x = 1.3 * np.c_[np.sin(mid), np.cos(mid)]
+    expected = 0.5 * (values[:-1] + values[1:])
+    assert np.allclose(extend_along_normals(x, points, values), expected, atol=1e-3)

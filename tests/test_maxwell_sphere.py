@@ -1,0 +1,144 @@
+"""Sphere in a DC/AC field: diffuse leaky-capacitive membrane vs the sharp interface (issue 6; validation.md §8).
+
+Box of half-size 10 R, graded mesh (h = b/2 near the sphere), b = 0.5 and 0.25 um, Richardson extrapolation b -> 0
+(the diffuse layer acts as a slightly larger sphere: first-order error in b). One module fixture solves all cases.
+"""
+
+from __future__ import annotations
+
+import ngsolve as ng
+import numpy as np
+import pytest
+from ngsolve.meshes import MakeStructured2DMesh
+from test_potential import graded_nodes
+
+from electrovesicle.initial import sphere_distance, tanh_profile
+from electrovesicle.maxwell_potential import LeakyMedia, MaxwellPotentialSolver, sharp_sphere_coefficients
+from electrovesicle.maxwell_stress import (
+    interface_traction,
+    legendre_amplitudes,
+    sharp_sphere_traction,
+    sharp_transition_frequency,
+)
+
+CELL = LeakyMedia(0.3, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
+R, E0, HALF = 10.0, 0.01, 100.0  # um, V/um, um
+FREQUENCIES = (0.0, 1e5, 5e5, 2e6)  # Hz: DC, below, near and above 1 / (2 pi tau_m) = 0.48 MHz
+WIDTHS = (0.5, 0.25)
+
+pytestmark = pytest.mark.slow
+
+
+def graded_mesh(h, core, growth=1.3):
+    rn = graded_nodes(core, h, HALF, growth)
+    zh = graded_nodes(core, h, HALF, growth)
+    zn = np.concatenate([-zh[::-1], zh[1:]])
+    sr, sz = np.linspace(0, 1, len(rn)), np.linspace(0, 1, len(zn))
+    return MakeStructured2DMesh(
+        quads=True,
+        nx=len(rn) - 1,
+        ny=len(zn) - 1,
+        mapping=lambda x, y: (float(np.interp(x, sr, rn)), float(np.interp(y, sz, zn))),
+    )
+
+
+@pytest.fixture(scope="module")
+def solutions():
+    theta = np.linspace(0.0, np.pi, 181)
+    points = np.c_[R * np.sin(theta), R * np.cos(theta)]
+    normals = np.c_[np.sin(theta), np.cos(theta)]
+    out = {}
+    for b in WIDTHS:
+        mesh = graded_mesh(b / 2, 11.0 + 6 * b)
+        C = ng.GridFunction(ng.H1(mesh, order=2))
+        C.Set(tanh_profile(sphere_distance(R, 0.0), b))
+        for f in FREQUENCIES:
+            media = CELL.with_frequency(f)
+            phi = MaxwellPotentialSolver(mesh, HALF, media, b).solve(C, E0)
+            faces = interface_traction(phi, mesh, points, normals, R * theta, b, media)
+            out[b, f] = (faces.tmv[0] / (E0 * R), legendre_amplitudes(theta, faces.traction)[1], faces)
+    return out
+
+
+def _richardson(values):
+    return 2 * values[WIDTHS[1]] - values[WIDTHS[0]]
+
+
+@pytest.mark.parametrize("frequency", FREQUENCIES)
+def test_sphere_tmv_against_sharp_complex_formula(solutions, frequency):
+    """Pole TMV / (E0 R) vs f = (3/2) / (1 + Y R (1/k_i + 1/(2 k_o))): first order in b, extrapolated within 2 %."""
+    f_sharp = sharp_sphere_coefficients(R * 1e-6, CELL.with_frequency(frequency))[2]
+    values = {b: solutions[b, frequency][0] for b in WIDTHS}
+    errors = [abs(values[b] / f_sharp - 1) for b in WIDTHS]
+    assert errors[1] < errors[0]  # b -> 0 trend
+    assert abs(_richardson(values) / f_sharp - 1) < 0.02, (values, f_sharp)
+
+
+@pytest.mark.parametrize("frequency", FREQUENCIES)
+def test_sphere_traction_p2_against_leaky_dielectric_theory(solutions, frequency):
+    """P2 amplitude of the normal traction (Pa at E0 = 10 kV/m) vs eq V8.4: extrapolated b -> 0 within 2.5 %."""
+    t2_sharp = sharp_sphere_traction(R * 1e-6, E0 * 1e6, CELL.with_frequency(frequency))[1]
+    values = {b: solutions[b, frequency][1] for b in WIDTHS}
+    errors = [abs(values[b] / t2_sharp - 1) for b in WIDTHS]
+    assert errors[1] < errors[0]
+    assert abs(_richardson(values) / t2_sharp - 1) < 0.025, (values, t2_sharp)
+
+
+def test_sphere_traction_is_up_down_symmetric(solutions):
+    """The traction is even in cos(theta) (the field reverses, the stress does not)."""
+    for b in WIDTHS:
+        t = solutions[b, 0.0][2].traction
+        assert np.max(np.abs(t - t[::-1])) < 1e-3 * np.max(np.abs(t))
+
+
+def _diffuse_t2(mesh, b, media):
+    theta = np.linspace(0.0, np.pi, 181)
+    points = np.c_[R * np.sin(theta), R * np.cos(theta)]
+    normals = np.c_[np.sin(theta), np.cos(theta)]
+    C = ng.GridFunction(ng.H1(mesh, order=2))
+    C.Set(tanh_profile(sphere_distance(R, 0.0), b))
+    phi = MaxwellPotentialSolver(mesh, HALF, media, b).solve(C, E0)
+    return legendre_amplitudes(theta, interface_traction(phi, mesh, points, normals, R * theta, b, media).traction)[1]
+
+
+def diffuse_transition_frequency(b, media, guess):
+    """Root of the diffuse t2(f) by the secant method in log f (h = b mesh), from guess / 1.25 and guess * 1.25."""
+    mesh = graded_mesh(b, 11.0 + 6 * b)
+    x = [np.log(guess / 1.25), np.log(guess * 1.25)]
+    y = [_diffuse_t2(mesh, b, media.with_frequency(float(np.exp(v)))) for v in x]
+    for _ in range(3):
+        x.append(x[-1] - y[-1] * (x[-1] - x[-2]) / (y[-1] - y[-2]))
+        y.append(_diffuse_t2(mesh, b, media.with_frequency(float(np.exp(x[-1])))))
+    assert abs(y[-1]) < 1e-3 * abs(y[0])
+    return float(np.exp(x[-1]))
+
+
+@pytest.mark.parametrize("ratio", [0.25, 0.1])
+def test_prolate_oblate_transition_frequency_against_theory(ratio):
+    """t2 changes sign at omega tau_m = (2 + x) / (2 sqrt(1 - x^2)) (validation.md §9; exact root of eq V8.4 used).
+
+    Diffuse roots at b = 0.5 and 0.25 um, Richardson b -> 0: within 3 %."""
+    media = LeakyMedia(1.2 * ratio, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
+    f_sharp = sharp_transition_frequency(R * 1e-6, media)
+    tau = media.charging_time(R * 1e-6)
+    closed = (2 + ratio) / (2 * np.sqrt(1 - ratio**2)) / (2 * np.pi * tau)
+    assert abs(f_sharp / closed - 1) < 0.015  # the closed form neglects Gm and eps / sigma
+    roots = {b: diffuse_transition_frequency(b, media, f_sharp) for b in WIDTHS}
+    extrapolated = 2 * roots[WIDTHS[1]] - roots[WIDTHS[0]]
+    assert abs(roots[WIDTHS[1]] / f_sharp - 1) < abs(roots[WIDTHS[0]] / f_sharp - 1)
+    assert abs(extrapolated / f_sharp - 1) < 0.03, (roots, f_sharp)
+
+
+def test_membrane_charging_time_is_reproduced(solutions):
+    """tau' = Im(f(0) / f(omega)) / omega at 100 kHz from the diffuse pole TMV vs the sharp tau_m / (1 + R Gm (...)).
+
+    First order in b (+29 % at b = 0.5, +15 % at 0.25 um); extrapolated b -> 0 within 1 %."""
+    omega = 2 * np.pi * 1e5
+    sharp = (
+        sharp_sphere_coefficients(R * 1e-6, CELL)[2] / sharp_sphere_coefficients(R * 1e-6, CELL.with_frequency(1e5))[2]
+    )
+    tau_sharp = sharp.imag / omega
+    assert tau_sharp == pytest.approx(CELL.charging_time(R * 1e-6) / (1 + R * 1e-6 * CELL.conductance * 3.75), rel=1e-3)
+    taus = {b: (solutions[b, 0.0][0] / solutions[b, 1e5][0]).imag / omega for b in WIDTHS}
+    assert abs(taus[WIDTHS[1]] / tau_sharp - 1) < abs(taus[WIDTHS[0]] / tau_sharp - 1)
+    assert abs(_richardson(taus) / tau_sharp - 1) < 0.01, (taus, tau_sharp)
