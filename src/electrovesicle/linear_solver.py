@@ -27,9 +27,14 @@ THREADS_ENV = "ELECTROVESICLE_THREADS"
 
 
 def threads() -> int:
-    """Threads for NGSolve's assembly (env ``ELECTROVESICLE_THREADS``; default: all cores)."""
+    """Threads for NGSolve's assembly (env ``ELECTROVESICLE_THREADS``; default 1).
+
+    One thread by default: threaded assembly sums element contributions in a varying order, so results
+    differ between runs at round-off (bitwise reproducibility is lost), and on the shared 2-core machine
+    two threads were slower (docs/performance.md).
+    """
     value = os.environ.get(THREADS_ENV, "")
-    return max(1, int(value)) if value.strip().isdigit() else max(1, os.cpu_count() or 1)
+    return max(1, int(value)) if value.strip().isdigit() else 1
 
 
 @contextlib.contextmanager
