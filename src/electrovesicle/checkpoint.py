@@ -121,6 +121,10 @@ class Checkpointer:
     def handle(self, context: Any, snapshot: Any) -> str | None:
         if context.stats.steps % self.every == 0 or context.status:
             self._save(context)
+            # a resumed run starts without a kept factorization: drop it here too, so that the uninterrupted
+            # and the resumed run compute the same iterates (fast scheme, linear_solver.JacobianCache)
+            if context.solver_reset is not None:
+                context.solver_reset()
         return None
 
     def finalize(self, context: Any, result: Any) -> None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import logging
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -52,6 +53,7 @@ class Context:
     next_dt: float = 0.0  # solver units: the controller's next step
     resumed: bool = False  # True when the run continues from a checkpoint
     status: str = ""  # set as soon as an observer asks to stop
+    solver_reset: Callable[[], None] | None = None  # drops the stepper's kept factorization (checkpoints)
 
 
 @dataclass
@@ -139,6 +141,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         snapshot = observe(problem, state.u)
     wall_before = stats.wall_time_s
     stepper, controller = make_scheme(problem)
+    context.solver_reset = stepper.jacobian.invalidate
     for obs in observers:
         obs.initialize(context)
     status, converged = "", False
