@@ -30,6 +30,9 @@ __all__ = ["Context", "Observer", "Result", "RunStats", "make_scheme", "simulate
 
 log = logging.getLogger(__name__)
 
+FAST_NEWTON_FRACTION = 0.1
+"""The fast scheme's Newton tolerance is at most this fraction of ``time.rtol`` (SUNDIALS IDA uses 0.33)."""
+
 
 @dataclass
 class RunStats:
@@ -103,7 +106,8 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
     solver = resolve_solver(tc.linear_solver)
     if tc.scheme == "paper":
         return BDFStepper(*args, "paper", RefreshPolicy(per_solve=True), solver), paper_rule
-    fast_args = (problem, tc.order, tc.fast_newton_tol, tc.newton_max_iter, tc.shrink)
+    newton_tol = min(tc.fast_newton_tol, FAST_NEWTON_FRACTION * tc.rtol)  # below the local error test
+    fast_args = (problem, tc.order, newton_tol, tc.newton_max_iter, tc.shrink)
     stepper = BDFStepper(*fast_args, "predictor", RefreshPolicy(per_solve=False), solver)
     return stepper, ErrorController(tc.rtol, tc.safety, tc.max_growth, tc.shrink, nd.dt_min, nd.dt_max)
 
@@ -141,7 +145,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         snapshot = observe(problem, state.u)
     wall_before = stats.wall_time_s
     stepper, controller = make_scheme(problem)
-    context.solver_reset = stepper.jacobian.invalidate
+    context.solver_reset = stepper.jacobian.reset
     for obs in observers:
         obs.initialize(context)
     status, converged = "", False

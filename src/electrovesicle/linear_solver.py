@@ -49,17 +49,46 @@ def parallel_section() -> Iterator[None]:
         yield
 
 
+PARDISO_TYPE = "electrovesicle_pardiso"
+"""NGSolve inverse type registered by :func:`_register_pardiso` (MKL PARDISO without iterative refinement)."""
+
+
+@functools.cache
+def _register_pardiso() -> bool:
+    """Register :data:`PARDISO_TYPE`: NGSolve's MKL PARDISO wrapper with iterative refinement off.
+
+    NGSolve 6.2 sets ``iparm[7] = 16`` (up to 16 refinement steps per solve, after the caller's ``params``,
+    so they cannot override it). On the 26k-DOF Case I Jacobian each solve then costs 0.040 s instead of
+    0.0042 s, for the same relative residual (1.3e-14 vs 1.1e-14, docs/performance.md). Newton corrects any
+    linear-solve inaccuracy anyway, since every residual is assembled exactly.
+    """
+    try:
+        from ngsolve.solvers.mkl_pardiso import MKLPardiso
+    except ImportError:  # pragma: no cover - NGSolve without the PARDISO wrapper
+        return False
+
+    class _Pardiso(MKLPardiso):  # type: ignore[misc]
+        def __init__(self, *args: Any, **kwargs: Any) -> None:
+            super().__init__(*args, **kwargs)
+            self._params[7] = 0  # max iterative refinement steps
+
+    ng.la.RegisterInverseType(PARDISO_TYPE, _Pardiso)
+    return True
+
+
 @functools.cache
 def _pardiso_works() -> bool:
     """True if NGSolve can load MKL's PARDISO (the ``mkl`` wheel); probed once on a 1x1 system."""
     from ngsolve.meshes import MakeStructured2DMesh
 
+    if not _register_pardiso():
+        return False
     mesh = MakeStructured2DMesh(nx=1, ny=1)
     space = ng.H1(mesh, order=1)
     u, v = space.TnT()
     form = ng.BilinearForm(u * v * ng.dx).Assemble()
     try:
-        form.mat.Inverse(space.FreeDofs(), inverse="pardiso")
+        form.mat.Inverse(space.FreeDofs(), inverse=PARDISO_TYPE)
     except Exception as err:  # NGSolve raises a plain Exception when MKL is missing
         log.debug("pardiso unavailable: %s", err)
         return False
@@ -119,10 +148,16 @@ class JacobianCache:
         self.inverse: Any = None
         self.factored_rate = 0.0
         self.factorizations = 0
+        self._factorization: Any = None  # kept PARDISO object: its symbolic analysis serves later refreshes
 
     def invalidate(self) -> None:
-        """Drop the kept factorization (e.g. after a failed solve)."""
+        """Drop the kept factorization (e.g. after a failed solve); PARDISO keeps its symbolic analysis."""
         self.inverse = None
+
+    def reset(self) -> None:
+        """Drop the factorization and its analysis, so the next refresh starts as a fresh run would."""
+        self.inverse = None
+        self._factorization = None
 
     def needs_refresh(self, rate: float, history: list[float], tol: float, remaining: int) -> bool:
         """Whether to assemble and factor before this Newton iteration.
@@ -161,8 +196,20 @@ class JacobianCache:
         return rho < 1.0 and history[-1] * rho / (1.0 - rho) <= tol
 
     def refresh(self, vec: ng.BaseVector, rate: float) -> None:
-        """Assemble the Jacobian at ``vec`` and factor it."""
+        """Assemble the Jacobian at ``vec`` and factor it.
+
+        With PARDISO a kept factorization object is refactored in place (numerical phase only: the
+        sparsity pattern of the Jacobian never changes), 0.05-0.1 s instead of 0.34 s on the paper mesh.
+        UMFPACK (the reference path) factors from scratch every time.
+        """
         self.form.AssembleLinearization(vec)
-        self.inverse = self.form.mat.Inverse(self.freedofs, inverse=self.solver)
+        if self.solver != "pardiso":
+            self.inverse = self.form.mat.Inverse(self.freedofs, inverse=self.solver)
+        elif self._factorization is not None:
+            self._factorization.Update()
+            self.inverse = self._factorization
+        else:
+            self._factorization = self.form.mat.Inverse(self.freedofs, inverse=PARDISO_TYPE)
+            self.inverse = self._factorization
         self.factored_rate = rate
         self.factorizations += 1

@@ -39,7 +39,7 @@ def sample_grid(problem: PhaseFieldProblem, u: np.ndarray) -> tuple[np.ndarray, 
     r = np.linspace(0.0, box.half_width, SAMPLES_PER_ELEMENT * box.nr + 1)
     z = np.linspace(-box.half_height, box.half_height, SAMPLES_PER_ELEMENT * box.nz + 1)
     rr, zz = np.meshgrid(r, z)
-    C, _ = problem.sample(u, rr.ravel(), zz.ravel(), gradient=False)
+    C, _ = problem.sample(u, rr.ravel(), zz.ravel(), gradient=False, keep_points=True)
     return r, z, C.reshape(rr.shape)
 
 

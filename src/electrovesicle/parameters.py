@@ -270,7 +270,11 @@ class TimeControl(_Section):
         1.0e-9, "-", "reference and paper schemes: Newton stops when max |update| of C is below", lo=0
     )
     fast_newton_tol: float = _p(
-        1.0e-6, "-", "fast scheme: Newton stops when max |update| of C (or its estimated remainder) is below", lo=0
+        1.0e-4,
+        "-",
+        "fast scheme: Newton stops when max |update| of C (or its estimated remainder) is below this "
+        "and below 0.1 rtol",
+        lo=0,
     )
     newton_max_iter: int = _p(12, "-", "Newton iterations before the step is rejected", lo=1, lo_open=False)
 

@@ -85,6 +85,7 @@ class PhaseFieldProblem:
         self._target_area = ng.Parameter(0.0)
         self.n_scalar = self.scalar_space.ndof
         self.n_vertices = self.mesh.nv
+        self._located: tuple[np.ndarray, np.ndarray, object] | None = None  # last located points (see sample)
 
     def integrate(self, integrand: ng.CoefficientFunction) -> float:
         """Integral over the half plane (no 2 pi) with the forms' quadrature rule."""
@@ -260,12 +261,22 @@ class PhaseFieldProblem:
         return self.solution.components[4](self.mesh(r, z)).ravel() * self.scales.potential
 
     def sample(
-        self, u: np.ndarray, r: np.ndarray, z: np.ndarray, gradient: bool = True
+        self, u: np.ndarray, r: np.ndarray, z: np.ndarray, gradient: bool = True, keep_points: bool = False
     ) -> tuple[np.ndarray, np.ndarray | None]:
-        """C and (if ``gradient``) |grad C| (1/um) at points (r, z) in um (flat arrays)."""
+        """C and (if ``gradient``) |grad C| (1/um) at points (r, z) in um (flat arrays).
+
+        With ``keep_points`` the located points are kept and reused while the same points come again (the
+        observation grid of every step): locating 29k points costs 0.02-0.05 s, evaluating them 0.006 s.
+        """
         self.set_solution(u)
         C = self.solution.components[0]
-        pts = self.mesh(r, z)
+        last = self._located
+        if not keep_points:
+            pts = self.mesh(r, z)
+        else:
+            if last is None or not (np.array_equal(last[0], r) and np.array_equal(last[1], z)):
+                last = self._located = (np.array(r, dtype=float), np.array(z, dtype=float), self.mesh(r, z))
+            pts = last[2]
         values = C(pts).ravel()
         grads = ng.Norm(ng.grad(C))(pts).ravel() if gradient else None
         return values, grads

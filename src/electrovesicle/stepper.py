@@ -177,7 +177,7 @@ class BDFStepper:
             return self.solve(state, dt)
         except (RuntimeError, ArithmeticError, np.linalg.LinAlgError) as err:
             log.warning("solve failed at dt=%.3g: %s", dt, err)
-            self.jacobian.invalidate()
+            self.jacobian.reset()
             return None, NewtonStats(reason=f"solver error: {err}")
 
     def _advance(self, state: SolverState, dt: float, u: np.ndarray) -> SolverState:
