@@ -2,7 +2,8 @@
 
 Prints wall time, steps, rejections, Newton iterations, factorizations and peak memory for each
 scheme requested, side by side, and the differences of the equilibrium observables against the
-first mode (the reference). Run: ``python benchmarks/case1.py [--scheme reference fast] [--set k=v ...]``.
+first mode (the reference). Every mode after the first runs ``--repeat`` times (default 3) and its median wall
+time is compared. Run: ``python benchmarks/case1.py [--scheme reference fast] [--repeat 3] [--set k=v ...]``.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import argparse
 import json
 import os
 import resource
+import statistics
 import sys
 import time
 
@@ -31,15 +33,20 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--scheme", nargs="+", default=["reference", "fast"], choices=["reference", "paper", "fast"])
     parser.add_argument("--set", dest="overrides", action="append", default=[])
+    parser.add_argument("--repeat", type=int, default=3, help="runs of every mode after the first (median)")
     args = parser.parse_args()
     rows = []
-    for mode in args.scheme:
+    walls: dict[str, list[float]] = {}
+    runs = [(mode, 1 if i == 0 else max(1, args.repeat)) for i, mode in enumerate(args.scheme)]
+    for mode in [mode for mode, count in runs for _ in range(count)]:
         config = apply_overrides(ev.load_preset("cell-case1"), [*args.overrides, f"time.scheme={mode}"])
         cpu_before = time.process_time()
         result = ev.run(config)
         cpu = time.process_time() - cpu_before
         s = result.stats
-        rows.append((mode, result))
+        walls.setdefault(mode, []).append(s.wall_time_s)
+        if len(walls[mode]) == 1:
+            rows.append((mode, result))
         print(
             json.dumps(
                 {
@@ -62,8 +69,22 @@ def main() -> int:
     reference = rows[0][1].summary
     for mode, result in rows[1:]:
         diffs = {k: abs(result.summary[k] - reference[k]) / max(abs(reference[k]), 1e-300) for k in COMPARED}
-        ratio = rows[0][1].stats.wall_time_s / result.stats.wall_time_s
-        print(json.dumps({"compare": f"{rows[0][0]} vs {mode}", "speed_up": round(ratio, 2), "relative_diff": diffs}))
+        median = statistics.median(walls[mode])
+        ratio = rows[0][1].stats.wall_time_s / median
+        summary = {
+            "compare": f"{rows[0][0]} vs {mode}",
+            f"{mode}_wall_times_s": [round(w, 2) for w in walls[mode]],
+            f"{mode}_median_wall_s": round(median, 2),
+            "speed_up": round(ratio, 2),
+            "relative_diff": diffs,
+            "same_shape_class": result.summary["shape_class"] == reference["shape_class"],
+            # gamma is ~0 at this equilibrium: also relative to the bending tension scale k / R0^2
+            "surface_tension_diff_over_k_by_R0sq": abs(
+                result.summary["surface_tension_N_per_m"] - reference["surface_tension_N_per_m"]
+            )
+            / (result.config.membrane.k / result.config.geometry.R0**2),
+        }
+        print(json.dumps(summary))
     return 0
 
 
