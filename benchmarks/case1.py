@@ -16,6 +16,8 @@ import statistics
 import sys
 import time
 
+import numpy as np
+
 import electrovesicle as ev
 from electrovesicle.config_io import apply_overrides
 
@@ -27,6 +29,16 @@ COMPARED = (
     "surface_tension_N_per_m",
     "aspect_ratio",
 )
+
+
+def _at_time(history: list[dict[str, float]], reference_row: dict[str, float]) -> dict[str, float]:
+    """Relative differences of a history interpolated at the reference's final time to the reference's row."""
+    t = np.array([row["time_s"] for row in history])
+    out = {}
+    for key in COMPARED:
+        value = float(np.interp(reference_row["time_s"], t, np.array([row[key] for row in history])))
+        out[key] = abs(value - reference_row[key]) / max(abs(reference_row[key]), 1e-300)
+    return out
 
 
 def main() -> int:
@@ -83,6 +95,8 @@ def main() -> int:
                 result.summary["surface_tension_N_per_m"] - reference["surface_tension_N_per_m"]
             )
             / (result.config.membrane.k / result.config.geometry.R0**2),
+            # the equilibrium stop comes at different simulated times; gamma still drifts there
+            "relative_diff_at_reference_end_time": _at_time(result.history, rows[0][1].history[-1]),
         }
         print(json.dumps(summary))
     return 0

@@ -63,3 +63,13 @@ def test_every_quick_target_runs_end_to_end(tmp_path, name):
     out = tmp_path / "rep"
     assert main(["reproduce", name, "--quick", "--out", str(out), "--no-progress"]) == 0
     assert (out / name / "comparison.md").is_file() and (out / name / f"{name}.png").is_file()
+
+
+@pytest.mark.slow
+def test_quick_ramp_target_in_maxwell_mode(tmp_path):
+    out = tmp_path / "rep"
+    assert main(["reproduce", "fig6", "--quick", "--model", "maxwell", "--out", str(out), "--no-progress"]) == 0
+    table = (out / "fig6" / "comparison.md").read_text()
+    assert "field.model = maxwell" in table
+    config = (out / "fig6" / "ramp" / "01_E0_70000" / "config.toml").read_text()
+    assert 'model = "maxwell"' in config

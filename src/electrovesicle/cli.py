@@ -51,6 +51,12 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
     rep.add_argument("--resume", action="store_true", help="skip finished targets, continue interrupted ones")
     rep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    rep.add_argument(
+        "--model",
+        choices=("paper", "maxwell"),
+        default="paper",
+        help="field model of every run (maxwell: the paper's setups under Maxwell-stress forcing)",
+    )
     sweep = sub.add_parser("sweep", help="run a grid of runs or ramps on a Dask cluster")
     sweep.add_argument("spec", help="sweep spec FILE.toml (base, mode, [set], [grid], [ramp])")
     sweep.add_argument("--out", default=None, help="sweep folder (default runs/<spec name>)")
@@ -117,7 +123,13 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
     out = Path(args.out) if args.out else Path("runs") / "reproduce"
     results = reproduce(
-        args.target, out, quick=args.quick, overwrite=args.overwrite, resume=args.resume, progress=not args.no_progress
+        args.target,
+        out,
+        quick=args.quick,
+        overwrite=args.overwrite,
+        resume=args.resume,
+        progress=not args.no_progress,
+        model=args.model,
     )
     for r in results:
         print(json.dumps({"target": r.name, "wall_time_s": round(r.wall_time_s, 1), "failed": r.failed}))

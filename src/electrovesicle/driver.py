@@ -9,7 +9,7 @@ from __future__ import annotations
 import logging
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
@@ -142,6 +142,8 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         context = Context(
             config, problem, state, resume.history[-1]["dt_s"], stats, list(resume.history), next_dt=dt, resumed=True
         )
+        if problem.staggered:
+            problem.hold_potential(state.u)
         snapshot = observe(problem, state.u)
     wall_before = stats.wall_time_s
     stepper, controller = make_scheme(problem)
@@ -174,6 +176,8 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
                 continue
             assert outcome.state is not None
             state = outcome.state
+            if problem.staggered:  # phi follows the accepted C and is held during the next step
+                state = replace(state, u=problem.refresh_potential(state.u))
             stats.steps += 1
             dt = decision.next_dt
             snapshot = observe(problem, state.u)

@@ -172,6 +172,13 @@ class Field(_Section):
     frequency: float = _p(
         0.0, "Hz", "AC frequency of the applied field (0 = DC); maxwell model only", lo=0, lo_open=False
     )
+    coupling: str = _p(
+        "monolithic",
+        "-",
+        "paper model: phi solved with C in every Newton system (monolithic) or once per accepted step for the new C "
+        "and held during the next step (staggered)",
+        choices=("monolithic", "staggered"),
+    )
 
 
 @dataclass(frozen=True)

@@ -69,6 +69,9 @@ class PhaseFieldProblem:
                 self.mesh, self.nd.half_height, Conductivities(media.sigma_i, config.membrane.sigma_m, media.sigma_o)
             )
             components.append(self.potential.space)  # phi, after (C, P, dp, gamma): they keep their offsets
+        # field.coupling = "staggered": phi is held at the potential of the last accepted C (refresh_potential)
+        self.staggered = self.field_on and config.field.coupling == "staggered"
+        self.frozen_phi = ng.GridFunction(self.potential.space) if self.staggered else None
         self.flexoelectric = self.electric is not None and self.electric.flexoelectric
         if self.flexoelectric:
             components.append(self.scalar_space)  # S, in P's space (the adjoint needs the same space)
@@ -145,6 +148,8 @@ class PhaseFieldProblem:
         if self.field_on:
             phi = self.potential.solve(gC, self.nd.E0)
             self.solution.components[4].vec.data = phi.vec
+            if self.frozen_phi is not None:
+                self.frozen_phi.vec.data = phi.vec
             if self.flexoelectric:
                 self.solution.components[5].vec.data = self.project_S(gC, phi)
         self.solution.components[1].vec[:] = 0.0
@@ -195,12 +200,16 @@ class PhaseFieldProblem:
         a += forms.phase_equation(dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0) * r * dx
         a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
         if self.electric is not None:
-            grad_phi, grad_w = ng.grad(field[0]), ng.grad(field_test[0])
+            phi, w = field[0], field_test[0]
+            grad_phi = ng.grad(phi) if self.frozen_phi is None else ng.grad(self.frozen_phi)
             S = field[1] if self.flexoelectric else None
             a += self.electric.c_row(C, P, S, grad_phi, v, ng.grad(v)) * r * dx
             if S is not None:
                 a += self.electric.projection_row(S, ng.grad(C), grad_phi, field_test[1]) * r * dx
-            a += self.electric.phi_row(C, grad_phi, grad_w) * r * conduction_measure()
+            if self.frozen_phi is None:
+                a += self.electric.phi_row(C, grad_phi, ng.grad(w)) * r * conduction_measure()
+            else:  # staggered: the phi unknown just holds the frozen potential
+                a += (phi - self.frozen_phi) * w * r * dx
         if self.maxwell is not None:  # issue 6 hook: Maxwell traction, docs/model.md §12.4
             a += self.maxwell.c_row(C, v) * r * dx
         volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
@@ -218,6 +227,21 @@ class PhaseFieldProblem:
             tension = config.constraints.tension / self.scales.tension  # issue 6 hook: fixed gamma (default 0)
             a += (gam - tension) * mu * r / self.domain_measure * dx
         return a
+
+    def refresh_potential(self, u: np.ndarray) -> np.ndarray:
+        """Staggered coupling: solve phi for the C of u, hold it for the next step and return u with it."""
+        assert self.frozen_phi is not None
+        self.set_solution(u)
+        phi = self.potential.solve(self.solution.components[0], self.nd.E0)
+        self.frozen_phi.vec.data = phi.vec
+        self.solution.components[4].vec.data = phi.vec
+        return self.get_solution()
+
+    def hold_potential(self, u: np.ndarray) -> None:
+        """Staggered coupling: hold the phi stored in u (a resumed run continues with its checkpoint's phi)."""
+        assert self.frozen_phi is not None
+        self.set_solution(u)
+        self.frozen_phi.vec.data = self.solution.components[4].vec
 
     # ------------------------------------------------------------------ observables
     def functionals(self, u: np.ndarray) -> Functionals:

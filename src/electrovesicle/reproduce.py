@@ -4,7 +4,9 @@ Each target writes ``DIR/<target>/`` with its run or ramp folders, ``<target>.pn
 C = -1 blue, and phi maps) and ``comparison.md`` (ours beside the paper's, with the ratio, and the wall
 time). ``all`` runs every target and writes ``DIR/comparison.md`` (every table) and ``DIR/timings.json``.
 A target whose ``comparison.md`` exists is skipped on ``resume``; an interrupted one continues from its
-checkpoints. The paper's values and classes live in :mod:`electrovesicle.targets`.
+checkpoints. The paper's values and classes live in :mod:`electrovesicle.targets`. ``model = "maxwell"``
+reruns the same setups with ``field.model = "maxwell"`` (issue 6's cross-model comparison; e11 then has no
+effect and F_dm, F_fm, F_de read 0).
 """
 
 from __future__ import annotations
@@ -46,11 +48,13 @@ def target_names() -> list[str]:
     return [*TARGETS, "all"]
 
 
-def _config(target: Target, overrides: tuple[str, ...], quick: bool, quick_mesh: str | None = None) -> Config:
+def _config(
+    target: Target, overrides: tuple[str, ...], quick: bool, model: str, quick_mesh: str | None = None
+) -> Config:
     extra = [*QUICK_OVERRIDES, *target.quick_overrides] if quick else []
     if quick_mesh is not None:
         extra.append(quick_mesh)
-    return apply_overrides(PRESETS[target.preset], [*target.overrides, *overrides, *extra])
+    return apply_overrides(PRESETS[target.preset], [*target.overrides, *overrides, *extra, f"field.model={model}"])
 
 
 def _slug(label: str) -> str:
@@ -67,12 +71,14 @@ def _run_once(config: Config, folder: Path, resume: bool, progress: bool) -> dic
     return {**result.summary, "_history0": result.history[0] if result.history else {}}
 
 
-def _reproduce_target(target: Target, out: Path, quick: bool, resume: bool, progress: bool) -> tuple[str, bool]:
+def _reproduce_target(
+    target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str
+) -> tuple[str, bool]:
     if target.kind == "ramp":
         levels = [target.levels[0], target.levels[-1]] if quick else list(target.levels)
         classes = [target.level_classes[0], target.level_classes[-1]] if quick else list(target.level_classes)
         ramp_out = out / "ramp"
-        config = _config(target, (), quick)
+        config = _config(target, (), quick, model)
         ramp_resume = resume and (ramp_out / "ramp.json").is_file()
         result = run_ramp(config, levels, ramp_out, resume=ramp_resume, overwrite=not ramp_resume, progress=progress)
         shutil.copyfile(ramp_out / "figures" / "montage.png", out / f"{target.name}.png")
@@ -85,7 +91,7 @@ def _reproduce_target(target: Target, out: Path, quick: bool, resume: bool, prog
         quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None
         overrides = () if quick_mesh is not None else variant.overrides
         folder = out / "runs" / _slug(variant.label)
-        summaries.append(_run_once(_config(target, overrides, quick, quick_mesh), folder, resume, progress))
+        summaries.append(_run_once(_config(target, overrides, quick, model, quick_mesh), folder, resume, progress))
         folders.append(folder)
         labels.append(variant.label)
     save_montage(folders, labels, out / f"{target.name}.png")
@@ -103,14 +109,20 @@ def reproduce(
     overwrite: bool = False,
     resume: bool = False,
     progress: bool = False,
+    model: str = "paper",
 ) -> list[TargetResult]:
     """Run one target (or ``all``) into ``out`` and write the comparison tables.
 
+    Args:
+        model: ``field.model`` of every run ("paper" or "maxwell").
+
     Raises:
-        ConfigError: unknown target, or a non-empty ``out`` without ``overwrite``/``resume``.
+        ConfigError: unknown target or model, or a non-empty ``out`` without ``overwrite``/``resume``.
     """
     if name not in target_names():
         raise ConfigError(f"reproduce: unknown target {name!r}; allowed: {', '.join(target_names())}")
+    if model not in ("paper", "maxwell"):
+        raise ConfigError(f"reproduce: model = {model!r}; allowed: paper, maxwell")
     if overwrite and resume:
         raise ConfigError("--resume and --overwrite exclude each other")
     out = Path(out)
@@ -128,9 +140,11 @@ def reproduce(
             continue
         folder.mkdir(parents=True, exist_ok=True)
         start = time.perf_counter()
-        table, failed = _reproduce_target(target, folder, quick, resume, progress)
+        table, failed = _reproduce_target(target, folder, quick, resume, progress, model)
         wall = time.perf_counter() - start
         mode = "quick (coarse mesh, 20 s of flow per run)" if quick else "full resolution"
+        if model != "paper":
+            mode += f", field.model = {model}"
         text = f"## {target.name}: {target.title}\n\n{table}\nWall time: {wall:.0f} s ({mode}).\n"
         if failed:
             text += "\n**FAILED**: at least one run stopped with a failure (see its summary.json).\n"
