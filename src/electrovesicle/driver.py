@@ -32,6 +32,13 @@ log = logging.getLogger(__name__)
 
 FAST_NEWTON_FRACTION = 0.1
 """The fast scheme's Newton tolerance is at most this fraction of ``time.rtol`` (SUNDIALS IDA uses 0.33)."""
+FAST_CONTRACTION = 0.7
+"""The fast scheme refreshes its kept Jacobian when an iteration contracts by less than this (paper scheme 0.3).
+
+A refresh (assembly + numerical factorization, 0.23-0.43 s) costs as much as 5-7 Newton iterations on a kept
+factorization, so a slow but converging iteration is cheaper; measured in docs/performance.md (Case I 12.2 s
+-> 10.1 s, a 20 kV/m ramp level 44.8 s -> 35.0 s; 0.9 gives the same as 0.7, the remaining-iterations rule
+then decides)."""
 
 
 @dataclass
@@ -108,7 +115,7 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
         return BDFStepper(*args, "paper", RefreshPolicy(per_solve=True), solver), paper_rule
     newton_tol = min(tc.fast_newton_tol, FAST_NEWTON_FRACTION * tc.rtol)  # below the local error test
     fast_args = (problem, tc.order, newton_tol, tc.newton_max_iter, tc.shrink)
-    stepper = BDFStepper(*fast_args, "predictor", RefreshPolicy(per_solve=False), solver)
+    stepper = BDFStepper(*fast_args, "predictor", RefreshPolicy(per_solve=False, contraction=FAST_CONTRACTION), solver)
     return stepper, ErrorController(tc.rtol, tc.safety, tc.max_growth, tc.shrink, nd.dt_min, nd.dt_max)
 
 
