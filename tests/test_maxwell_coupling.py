@@ -132,3 +132,15 @@ def test_extension_is_continuous_and_exact_on_the_contour():
     x = 1.3 * np.c_[np.sin(mid), np.cos(mid)]
     expected = 0.5 * (values[:-1] + values[1:])
     assert np.allclose(extend_along_normals(x, points, values), expected, atol=1e-3)
+
+
+def test_traction_faces_outside_the_box_fail_the_run_with_the_reason():
+    """A vesicle whose membrane faces (up to 6b off the contour) leave the mesh: a failed run, not a traceback."""
+    box = ["geometry.W=2.4e-5", "geometry.L=2.4e-5"]  # R0 + 4b = W/2: the outer faces at 6b are outside
+    config = apply_overrides(
+        load_preset("cell-case2"),
+        ["mesh.h=1e-6", "phase_field.b=5e-7", "field.model=maxwell", *box, "time.dt0=1", "time.t_end=5"],
+    )
+    result = simulate(config)
+    assert result.status.startswith("failed: maxwell traction") and "box boundary" in result.status
+    assert not result.converged

@@ -67,9 +67,13 @@ def test_every_quick_target_runs_end_to_end(tmp_path, name):
 
 @pytest.mark.slow
 def test_quick_ramp_target_in_maxwell_mode(tmp_path):
+    """At 70 kV/m the Maxwell traction breaks the coarse diffuse interface (validation.md §11): the level fails,
+    and the command must say so (exit 3, FAILED in the table) after writing every other output."""
     out = tmp_path / "rep"
-    assert main(["reproduce", "fig6", "--quick", "--model", "maxwell", "--out", str(out), "--no-progress"]) == 0
+    code = main(["reproduce", "fig6", "--quick", "--model", "maxwell", "--out", str(out), "--no-progress"])
     table = (out / "fig6" / "comparison.md").read_text()
     assert "field.model = maxwell" in table
+    assert code == (3 if "FAILED" in table else 0)
+    assert (out / "fig6" / "fig6.png").is_file()
     config = (out / "fig6" / "ramp" / "01_E0_70000" / "config.toml").read_text()
     assert 'model = "maxwell"' in config

@@ -195,7 +195,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
             for obs in observers:
                 reason = obs.handle(context, snapshot)
                 if reason and not status:
-                    status, converged = reason, True
+                    status, converged = reason, not reason.startswith("failed")
                     context.status = status
     except KeyboardInterrupt:
         status = "failed: interrupted"

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 
 import ngsolve as ng
 import numpy as np
+from netgen.meshing import NgException
 
 from .geometry import extract_contour
 from .maxwell_potential import LeakyMedia, MaxwellPotentialSolver
@@ -29,12 +30,16 @@ from .maxwell_stress import InterfaceTraction, interface_traction
 if TYPE_CHECKING:
     from .problem import PhaseFieldProblem
 
-__all__ = ["MaxwellCoupling", "extend_along_normals", "interface_weight"]
+__all__ = ["FacesOutsideMeshError", "MaxwellCoupling", "extend_along_normals", "interface_weight"]
 
 CF = Any
 log = logging.getLogger(__name__)
 SAMPLES_PER_ELEMENT = 4
 CONTOUR_POINTS = 181
+
+
+class FacesOutsideMeshError(RuntimeError):
+    """The traction cannot be evaluated: the membrane's face sampling points lie outside the mesh."""
 
 
 def interface_weight(C: CF) -> CF:
@@ -120,7 +125,13 @@ class MaxwellCoupling:
             log.warning("maxwell: no C = 0 contour; traction set to 0")
             self.traction.vec[:] = 0.0
             return
-        self.last = interface_traction(phi, p.mesh, points, normals, arclength, p.nd.b, self.media)
+        try:
+            self.last = interface_traction(phi, p.mesh, points, normals, arclength, p.nd.b, self.media)
+        except NgException as err:  # a face sampling point is outside the box
+            raise FacesOutsideMeshError(
+                "maxwell traction: the membrane's faces (4b-6b off the C = 0 contour) leave the mesh, the vesicle "
+                "reaches the box boundary"
+            ) from err
         traction = self.last.traction / p.scales.pressure
         self.traction.vec.FV().NumPy()[:] = extend_along_normals(self.vertices, points, traction)
         p.set_solution(u)
@@ -136,10 +147,17 @@ class TractionUpdater:
         self.coupling = coupling
 
     def initialize(self, context: Any) -> None:
-        self.coupling.update(context.state.u)
+        try:
+            self.coupling.update(context.state.u)
+        except FacesOutsideMeshError as err:  # the first accepted step's handle() fails the run with the reason
+            log.warning("%s", err)
+            self.coupling.traction.vec[:] = 0.0
 
     def handle(self, context: Any, snapshot: Any) -> str | None:
-        self.coupling.update(context.state.u)
+        try:
+            self.coupling.update(context.state.u)
+        except FacesOutsideMeshError as err:
+            return f"failed: {err}"
         return None
 
     def finalize(self, context: Any, result: Any) -> None:
