@@ -138,7 +138,9 @@ def test_membrane_charging_time_is_reproduced(solutions):
         sharp_sphere_coefficients(R * 1e-6, CELL)[2] / sharp_sphere_coefficients(R * 1e-6, CELL.with_frequency(1e5))[2]
     )
     tau_sharp = sharp.imag / omega
-    assert tau_sharp == pytest.approx(CELL.charging_time(R * 1e-6) / (1 + R * 1e-6 * CELL.conductance * 3.75), rel=1e-3)
+    resistances = 1 / CELL.sigma_i + 1 / (2 * CELL.sigma_o)  # ohm m, 3.75 for the Cell set (model.md §12.2)
+    tau_prime = CELL.charging_time(R * 1e-6) / (1 + R * 1e-6 * CELL.conductance * resistances)
+    assert tau_sharp == pytest.approx(tau_prime, rel=1e-3)
     taus = {b: (solutions[b, 0.0][0] / solutions[b, 1e5][0]).imag / omega for b in WIDTHS}
     assert abs(taus[WIDTHS[1]] / tau_sharp - 1) < abs(taus[WIDTHS[0]] / tau_sharp - 1)
     assert abs(_richardson(taus) / tau_sharp - 1) < 0.01, (taus, tau_sharp)
