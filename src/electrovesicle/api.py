@@ -7,11 +7,15 @@ from pathlib import Path
 from .checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint
 from .config_io import config_to_dict, load_config
 from .driver import Result, simulate
+from .migration import BoxContactStop, SteadyMigrationStop
 from .observers import LogObserver, ProgressBar, SteadyStateStop
 from .output import RunFolder, prepare_run_dir
 from .parameters import Config, ConfigError
 
-__all__ = ["run"]
+__all__ = ["CONTACT_GAP_PER_B", "run"]
+
+CONTACT_GAP_PER_B = 4.0
+"""Contact stop at 4 b from the box: the tanh profile reaches |C| = 0.99 at sqrt(2) atanh(0.99) b = 3.74 b."""
 
 
 def _differing_keys(old: Config, new: Config) -> list[str]:
@@ -58,7 +62,12 @@ def run(
             config differs (the message names the differing keys). Nothing is written then.
     """
     cfg = load_config(config) if isinstance(config, str | Path) else config
-    observers: list[object] = [SteadyStateStop(cfg.time.equilibrium_tol), LogObserver()]
+    observers: list[object] = [
+        SteadyStateStop(cfg.time.equilibrium_tol),
+        SteadyMigrationStop(cfg.mesh.h, cfg.time.migration_tol),
+        BoxContactStop(cfg.geometry.W / 2, cfg.geometry.L / 2, CONTACT_GAP_PER_B * cfg.phase_field.b),
+        LogObserver(),
+    ]
     if progress:
         observers.append(ProgressBar())
     checkpoint = None

@@ -30,6 +30,8 @@ __all__ = ["Context", "Observer", "Result", "RunStats", "make_scheme", "simulate
 
 log = logging.getLogger(__name__)
 
+STEADY_REASONS = ("equilibrium", "steady migration")
+"""Stop reasons that count as converged; any other reason (t_end, contact, failure) does not."""
 FAST_NEWTON_FRACTION = 0.1
 """The fast scheme's Newton tolerance is at most this fraction of ``time.rtol`` (SUNDIALS IDA uses 0.33)."""
 FAST_CONTRACTION = 0.7
@@ -162,7 +164,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         for obs in observers:
             obs.handle(context, snapshot)
     elif resume.status and not resume.status.startswith("failed"):
-        status, converged = resume.status, resume.status == "equilibrium"
+        status, converged = resume.status, resume.status.startswith(STEADY_REASONS)
     try:
         while not status:
             remaining = nd.t_end - state.t
@@ -195,7 +197,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
             for obs in observers:
                 reason = obs.handle(context, snapshot)
                 if reason and not status:
-                    status, converged = reason, not reason.startswith("failed")
+                    status, converged = reason, reason.startswith(STEADY_REASONS)
                     context.status = status
     except KeyboardInterrupt:
         status = "failed: interrupted"

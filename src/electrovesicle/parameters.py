@@ -247,6 +247,13 @@ class TimeControl(_Section):
     dt_max: float = _p(100.0, "s", "largest step", lo=0)
     t_end: float = _p(2.0e4, "s", "end time if equilibrium is not reached first", lo=0)
     equilibrium_tol: float = _p(1.0e-7, "1/s", "stop when |dF/dt| / |F| falls below this", lo=0)
+    migration_tol: float = _p(
+        1.0e-2,
+        "-",
+        "stop a travelling vesicle when shape, energies and speed change by less than this between two "
+        "windows of one element of centroid displacement",
+        lo=0,
+    )
     order: int = _p(2, "-", "BDF order (1 or 2)", lo=1, hi=2, lo_open=False)
     rtol: float = _p(
         1.0e-3,

@@ -6,6 +6,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from . import __version__
+from .migration import migration_windows
 
 if TYPE_CHECKING:
     from .driver import Result
@@ -45,6 +46,8 @@ def make_summary(result: Result) -> dict[str, Any]:
         "interface_width_max_m",
     ]
     summary: dict[str, Any] = {key: _clean(float(last[key])) for key in keys}
+    windows = migration_windows(result.history, result.config.mesh.h)
+    summary["centroid_velocity_m_per_s"] = None if windows is None else windows.velocity
     s = result.stats
     summary.update(
         {
