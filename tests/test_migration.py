@@ -8,6 +8,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from electrovesicle.api import run
 from electrovesicle.config_io import apply_overrides
 from electrovesicle.driver import simulate
 from electrovesicle.migration import BoxContactStop, SteadyMigrationStop, migration_windows
@@ -109,3 +110,24 @@ def test_a_contact_stop_ends_the_run_unconverged(tiny_config):
     assert result.status.endswith("um from the top electrode")
     assert not result.converged and result.stats.steps == 1
     assert result.summary["converged"] is False
+
+
+@pytest.mark.slow
+def test_a_weak_field_flexoelectric_vesicle_ends_in_steady_downward_migration():
+    """Case III at 4 kV/m on the coarse mesh: the shape settles while the vesicle moves down (paper, Fig 10)."""
+    from electrovesicle import load_preset
+
+    config = apply_overrides(
+        load_preset("cell-case3"),
+        ["mesh.h=1.5e-6", "phase_field.b=7.5e-7", "field.E0=4e3", "time.dt0=1.0", "time.dt_min=1e-3"],
+    )
+    result = run(config)
+    assert result.status.startswith("steady migration at -"), result.status
+    assert result.converged and result.summary["converged"] is True
+    velocity = result.summary["centroid_velocity_m_per_s"]
+    t = np.array([row["time_s"] for row in result.history])
+    z = np.array([row["centroid_z_m"] for row in result.history])
+    late = t >= t[-1] - 2 * config.mesh.h / abs(velocity)  # the two windows
+    fit = np.polyfit(t[late], z[late], 1)[0]
+    assert velocity == pytest.approx(fit, rel=0.05)
+    assert result.summary["time"] < config.time.t_end / 2
