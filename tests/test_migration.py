@@ -15,6 +15,7 @@ from electrovesicle.migration import BoxContactStop, SteadyMigrationStop, migrat
 from electrovesicle.observables import Snapshot
 
 H = 0.75e-6  # window: one element edge, m
+SPAN = 5000.0  # shortest duration of the two windows, s: half the bending time of the Cell set
 EV = 1.602176634e-19
 
 
@@ -30,12 +31,14 @@ def _row(t: float, z: float, aspect: float, bending: float = 80 * EV) -> dict[st
     }
 
 
-def travelling(velocity: float, transient: float, t_end: float, dt: float = 20.0) -> list[dict[str, float]]:
-    """A travelling state with the pinning oscillation (period H) and a decaying shape transient of time scale 500 s."""
+def travelling(
+    velocity: float, transient: float, t_end: float, dt: float = 20.0, tau: float = 500.0
+) -> list[dict[str, float]]:
+    """A travelling state with the pinning oscillation (period H) and a decaying shape transient of time scale tau."""
     rows = []
     for t in np.arange(0.0, t_end, dt):
         z = velocity * t
-        decay = transient * math.exp(-t / 500.0)
+        decay = transient * math.exp(-t / tau)
         rows.append(_row(float(t), z, 0.86 + decay + 0.004 * math.sin(2 * math.pi * z / H)))
     return rows
 
@@ -53,30 +56,51 @@ def _first_stop(rows: list[dict[str, float]], stop: SteadyMigrationStop) -> tupl
 def test_steady_migration_stops_after_the_transient_with_its_speed():
     velocity = -0.36e-9  # m/s, 0.36 um per 1000 s (fig12, e11 = 2.5e-11 C/m)
     rows = travelling(velocity, transient=0.1, t_end=20000.0)
-    hit = _first_stop(rows, SteadyMigrationStop(H, 1e-2))
+    hit = _first_stop(rows, SteadyMigrationStop(H, 1e-2, SPAN))
     assert hit is not None
     index, reason = hit
     assert reason == f"steady migration at {velocity * 1e9:.3g} um/ks"
     t_stop = rows[index]["time_s"]
-    windows = migration_windows(rows[: index + 1], H)
+    windows = migration_windows(rows[: index + 1], H, SPAN)
     assert windows is not None and windows.change < 1e-2
     assert abs(velocity) * t_stop >= 2 * H  # two windows of displacement
     assert 0.1 * math.exp(-t_stop / 500.0) < 1e-2  # the stopped shape is within tol of the travelling one
-    tighter = _first_stop(rows, SteadyMigrationStop(H, 1e-3))
+    tighter = _first_stop(rows, SteadyMigrationStop(H, 1e-3, SPAN))
     assert tighter is not None and tighter[0] > index
+
+
+@pytest.mark.parametrize("velocity", [-3e-9, -1e-8, 3e-8])
+def test_fast_migration_does_not_stop_during_a_slow_transient(velocity):
+    """One element takes 25-250 s here and the shape relaxes over 2000 s.
+
+    With one-element windows the stop would fire within the first minutes (change per window ~1e-3); windows
+    of at least SPAN together stop once the transient is small.
+    """
+    rows = travelling(velocity, transient=0.1, t_end=30000.0, dt=5.0, tau=2000.0)
+    hit = _first_stop(rows, SteadyMigrationStop(H, 1e-2, SPAN))
+    assert hit is not None
+    t_stop = rows[hit[0]]["time_s"]
+    assert 0.1 * math.exp(-t_stop / 2000.0) < 2e-2
+
+
+def test_drift_then_rest_is_not_migration():
+    rows = [_row(t, -2e-6 * (1 - math.exp(-t / 500.0)), 0.86) for t in np.arange(0.0, 20000.0, 20.0)]
+    assert _first_stop(rows, SteadyMigrationStop(H, 1e-2, SPAN)) is None
+    windows = migration_windows(rows, H)
+    assert windows is None or windows.change > 1.0  # the windows reach back into the drift
 
 
 def test_a_shape_that_keeps_changing_is_not_steady():
     # 0.02 of aspect per window of displacement (one window lasts H / v = 2083 s): above the tolerance
     rows = [_row(t, -0.36e-9 * t, 0.86 + 1e-5 * t) for t in np.arange(0.0, 20000.0, 20.0)]
-    assert _first_stop(rows, SteadyMigrationStop(H, 1e-2)) is None
+    assert _first_stop(rows, SteadyMigrationStop(H, 1e-2, SPAN)) is None
 
 
 def test_a_resting_vesicle_and_a_reversal_are_not_migration():
     resting = [_row(t, 1e-8 * math.sin(t / 100.0), 0.86) for t in np.arange(0.0, 20000.0, 20.0)]
-    assert _first_stop(resting, SteadyMigrationStop(H, 1e-2)) is None
+    assert _first_stop(resting, SteadyMigrationStop(H, 1e-2, SPAN)) is None
     there_and_back = [_row(t, 2e-6 - abs(2e-6 - 1e-9 * t), 0.86) for t in np.arange(0.0, 5000.0, 20.0)]
-    for end in range(101, 176):  # t = 2020 ... 3500 s: a window still spans the reversal at t = 2000 s
+    for end in range(101, 175):  # t = 2020 ... 3480 s: a window still spans the reversal at t = 2000 s
         windows = migration_windows(there_and_back[: end + 1], H)
         assert windows is None or windows.change >= 1e-2
     windows = migration_windows(there_and_back, H)

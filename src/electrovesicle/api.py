@@ -7,7 +7,8 @@ from pathlib import Path
 from .checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint
 from .config_io import config_to_dict, load_config
 from .driver import Result, simulate
-from .migration import BoxContactStop, SteadyMigrationStop
+from .mesh import element_edge_z
+from .migration import BoxContactStop, SteadyMigrationStop, migration_min_span
 from .observers import LogObserver, ProgressBar, SteadyStateStop
 from .output import RunFolder, prepare_run_dir
 from .parameters import Config, ConfigError
@@ -62,10 +63,13 @@ def run(
             config differs (the message names the differing keys). Nothing is written then.
     """
     cfg = load_config(config) if isinstance(config, str | Path) else config
-    observers: list[object] = [
+    geometry = cfg.geometry
+    observers: list[object] = [  # contact first: a run touching the box is never reported converged
+        BoxContactStop(geometry.W / 2, geometry.L / 2, CONTACT_GAP_PER_B * cfg.phase_field.b),
         SteadyStateStop(cfg.time.equilibrium_tol),
-        SteadyMigrationStop(cfg.mesh.h, cfg.time.migration_tol),
-        BoxContactStop(cfg.geometry.W / 2, cfg.geometry.L / 2, CONTACT_GAP_PER_B * cfg.phase_field.b),
+        SteadyMigrationStop(
+            element_edge_z(geometry.W, geometry.L, cfg.mesh.h), cfg.time.migration_tol, migration_min_span(cfg)
+        ),
         LogObserver(),
     ]
     if progress:

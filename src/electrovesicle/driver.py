@@ -16,6 +16,7 @@ import numpy as np
 
 from .controller import ErrorController, PaperController
 from .linear_solver import RefreshPolicy, resolve_solver
+from .migration import MIGRATION_REASON
 from .observables import Snapshot, observe
 from .parameters import Config
 from .problem import PhaseFieldProblem
@@ -30,7 +31,7 @@ __all__ = ["Context", "Observer", "Result", "RunStats", "make_scheme", "simulate
 
 log = logging.getLogger(__name__)
 
-STEADY_REASONS = ("equilibrium", "steady migration")
+STEADY_REASONS = ("equilibrium", MIGRATION_REASON)
 """Stop reasons that count as converged; any other reason (t_end, contact, failure) does not."""
 FAST_NEWTON_FRACTION = 0.1
 """The fast scheme's Newton tolerance is at most this fraction of ``time.rtol`` (SUNDIALS IDA uses 0.33)."""
@@ -122,7 +123,10 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
 
 
 def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpoint | None = None) -> Result:
-    """Run the gradient flow from the configured initial state to equilibrium or t_end.
+    """Run the gradient flow from the configured initial state until an observer stops it, a failure, or t_end.
+
+    The stops themselves are observers (``api.run`` adds equilibrium, steady migration and box contact); only
+    the reasons in ``STEADY_REASONS`` count as converged.
 
     Args:
         config: validated parameters (SI).

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 from ngsolve import Mesh
 from ngsolve.meshes import MakeStructured2DMesh
 
-__all__ = ["BoxMesh", "AXIS", "ELECTRODES_AND_WALL"]
+__all__ = ["BoxMesh", "AXIS", "ELECTRODES_AND_WALL", "element_edge_z"]
 
 AXIS = "left"
 """Boundary r = 0: natural (symmetry) condition for every field."""
@@ -43,3 +43,8 @@ class BoxMesh:
             ny=self.nz,
             mapping=lambda x, y: (w * x, -hh + 2.0 * hh * y),
         )
+
+
+def element_edge_z(W: float, L: float, h: float) -> float:
+    """Axial edge of the elements BoxMesh builds for box width W, height L and target edge h (any unit)."""
+    return L / BoxMesh(W / 2, L / 2, h).nz

@@ -7,8 +7,9 @@ descriptors then oscillate with the period of crossing one element (the mesh pin
 F_bm-rate test of :class:`~electrovesicle.observers.SteadyStateStop` never passes and the run would go to t_end.
 
 :class:`SteadyMigrationStop` compares time averages over two consecutive windows, each spanning a centroid
-displacement of ``window`` (one element edge: one period of the pinning oscillation). Both stops read only the
-history and the current snapshot, so a resumed run decides exactly as an uninterrupted one.
+displacement of a whole number of axial element edges (one edge is one period of the pinning oscillation).
+Both stops read only the history and the current snapshot, so a resumed run decides exactly as an
+uninterrupted one.
 """
 
 from __future__ import annotations
@@ -19,8 +20,19 @@ from typing import Any
 import numpy as np
 
 from .observables import Snapshot
+from .parameters import Config
 
-__all__ = ["BoxContactStop", "MigrationWindows", "SteadyMigrationStop", "migration_windows"]
+__all__ = [
+    "MIGRATION_REASON",
+    "BoxContactStop",
+    "MigrationWindows",
+    "SteadyMigrationStop",
+    "bending_time",
+    "migration_min_span",
+    "migration_windows",
+]
+
+MIGRATION_REASON = "steady migration"
 
 ENERGY_KEYS = ("bending_energy_J", "flexoelectric_energy_J", "membrane_dielectric_energy_J")
 """Energies compared relative to the window mean of |F_bm|."""
@@ -37,52 +49,115 @@ class MigrationWindows:
             descriptors absolute, speed over the later window's speed).
         velocity: mean centroid velocity of the later window, m/s.
         start_time: time where the earlier window starts, s.
+        elements: displacement of each window in element edges.
     """
 
     change: float
     velocity: float
     start_time: float
+    elements: int
 
 
-def _mean(values: np.ndarray, t: np.ndarray) -> float:
-    return float(np.trapezoid(values, t) / (t[-1] - t[0]))
+def _columns(history: list[dict[str, float]]) -> dict[str, np.ndarray]:
+    keys = ("time_s", "centroid_z_m", *ENERGY_KEYS, *SHAPE_KEYS)
+    return {key: np.array([row[key] for row in history], dtype=float) for key in keys}
 
 
-def _window_start(z: np.ndarray, end: int, window: float) -> int | None:
-    far = np.nonzero(np.abs(z[end] - z[: end + 1]) >= window)[0]
-    return int(far[-1]) if len(far) else None
+def _crossing(t: np.ndarray, z: np.ndarray, end: int, distance: float) -> float | None:
+    """Latest time before t[end] at which |z - z[end]| = distance (linear interpolation), or None."""
+    far = np.nonzero(np.abs(z[end] - z[: end + 1]) >= distance)[0]
+    if not len(far):
+        return None
+    j = int(far[-1])
+    d_j, d_next = abs(z[end] - z[j]), abs(z[end] - z[j + 1])
+    fraction = (d_j - distance) / (d_j - d_next) if d_j > d_next else 0.0
+    return float(t[j] + fraction * (t[j + 1] - t[j]))
 
 
-def migration_windows(history: list[dict[str, float]], window: float) -> MigrationWindows | None:
-    """Compare the last two windows of ``window`` (m) centroid displacement each; None if it has not moved 2 windows.
+def _integral(t: np.ndarray, q: np.ndarray, cumulative: np.ndarray, at: float) -> float:
+    """Integral of the piecewise-linear q from t[0] to ``at``."""
+    j = min(int(np.searchsorted(t, at, side="right")) - 1, len(t) - 2)
+    q_at = q[j] + (q[j + 1] - q[j]) * (at - t[j]) / (t[j + 1] - t[j])
+    return float(cumulative[j] + 0.5 * (q[j] + q_at) * (at - t[j]))
+
+
+def _compare(
+    t: np.ndarray, z: np.ndarray, integrals: dict[str, tuple[np.ndarray, np.ndarray]], window: float
+) -> tuple[float, float, float] | None:
+    """(change, later velocity, start time) of the two last windows of ``window`` displacement each."""
+    end = len(t) - 1
+    middle, first = _crossing(t, z, end, window), _crossing(t, z, end, 2.0 * window)
+    if middle is None or first is None or not first < middle < t[end]:
+        return None
+    z_middle, z_first = (float(np.interp(x, t, z)) for x in (middle, first))
+    v_earlier, v_later = (z_middle - z_first) / (middle - first), (z[end] - z_middle) / (t[end] - middle)
+    if v_earlier * v_later <= 0.0:
+        return None
+    means = {}
+    for key, (q, cumulative) in integrals.items():
+        at = [_integral(t, q, cumulative, x) for x in (first, middle, t[end])]
+        means[key] = ((at[1] - at[0]) / (middle - first), (at[2] - at[1]) / (t[end] - middle))
+    scale = abs(means["bending_energy_J"][1])
+    if not scale > 0.0:
+        return None
+    changes = [abs(v_later - v_earlier) / abs(v_later)]
+    for key, (earlier, later) in means.items():
+        changes.append(abs(later - earlier) / (scale if key in ENERGY_KEYS else 1.0))
+    if not np.all(np.isfinite(changes)):
+        return None
+    return float(max(changes)), float(v_later), first
+
+
+def _windows(columns: dict[str, np.ndarray], end: int, edge: float, min_span: float) -> MigrationWindows | None:
+    t, z = columns["time_s"][: end + 1], columns["centroid_z_m"][: end + 1]
+    if end < 2 or not np.all(np.isfinite(z)) or np.any(np.diff(t) <= 0.0):
+        return None
+    integrals = {}
+    for key in (*ENERGY_KEYS, *SHAPE_KEYS):
+        q = columns[key][: end + 1]
+        integrals[key] = (q, np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(t))]))
+    # the fewest whole elements whose two windows last min_span; start from the displacement over min_span
+    recent = abs(z[end] - float(np.interp(t[end] - min_span, t, z)))
+    elements = max(1, int(recent // (2.0 * edge)))
+    while True:
+        compared = _compare(t, z, integrals, elements * edge)
+        if compared is None:
+            return None
+        change, velocity, start = compared
+        if t[end] - start >= min_span:
+            return MigrationWindows(change, velocity, start, elements)
+        elements += 1
+
+
+def migration_windows(history: list[dict[str, float]], edge: float, min_span: float = 0.0) -> MigrationWindows | None:
+    """Compare the last two windows of centroid displacement; None unless the vesicle moved far enough one way.
+
+    Each window spans the same whole number n >= 1 of element edges, the smallest for which the two windows
+    together last at least ``min_span``: the windows compare averages, so they must be longer than the shape
+    transients they are meant to see. Window ends are interpolated to the exact displacement, and the means are
+    exact integrals of the piecewise-linear history.
 
     Args:
         history: history rows (SI), oldest first.
-        window: centroid displacement spanned by each window, m.
+        edge: axial element edge, m (one period of the mesh's pinning oscillation).
+        min_span: shortest duration of the two windows together, s.
     """
     if len(history) < 3:
         return None
-    t = np.array([row["time_s"] for row in history])
-    z = np.array([row["centroid_z_m"] for row in history])
-    end = len(t) - 1
-    middle = _window_start(z, end, window)
-    first = None if middle is None else _window_start(z, middle, window)
-    if middle is None or first is None or middle == end or first == middle:
-        return None
-    earlier, later = slice(first, middle + 1), slice(middle, end + 1)
-    v_earlier = (z[middle] - z[first]) / (t[middle] - t[first])
-    v_later = (z[end] - z[middle]) / (t[end] - t[middle])
-    if v_earlier * v_later <= 0.0:
-        return None
-    changes = [abs(v_later - v_earlier) / abs(v_later)]
-    scale = abs(_mean(np.array([row["bending_energy_J"] for row in history])[later], t[later]))
-    for key in ENERGY_KEYS + SHAPE_KEYS:
-        q = np.array([row[key] for row in history])
-        difference = abs(_mean(q[later], t[later]) - _mean(q[earlier], t[earlier]))
-        changes.append(difference / scale if key in ENERGY_KEYS else difference)
-    if not np.all(np.isfinite(changes)):
-        return None
-    return MigrationWindows(float(max(changes)), float(v_later), float(t[first]))
+    return _windows(_columns(history), len(history) - 1, edge, min_span)
+
+
+def bending_time(R0: float, k: float, mobility: float) -> float:
+    """R0^3 / (M k), s: the flow's time scale for a bending mode of the vesicle (1e4 s for the Cell set).
+
+    Case I passes its equilibrium test after 2774 s, 0.28 of it (docs/reproduction/comparison.md).
+    """
+    return R0**3 / (mobility * k)
+
+
+def migration_min_span(config: Config) -> float:
+    """Shortest duration of the two compared windows, s: half the bending time of the configured vesicle."""
+    return 0.5 * bending_time(config.geometry.R0, config.membrane.k, config.phase_field.mobility)
 
 
 class SteadyMigrationStop:
@@ -91,14 +166,16 @@ class SteadyMigrationStop:
     The reason reads ``steady migration at V um/ks`` (V signed, up is positive).
 
     Args:
-        window: centroid displacement of each window, m (``mesh.h``: one pinning period).
+        edge: axial element edge, m (``mesh.element_edge_z``: one pinning period).
         tol: largest allowed change between the windows (``time.migration_tol``).
+        min_span: shortest duration of the two windows together, s (``bending_time``/2).
         patience: consecutive accepted steps that must satisfy it.
     """
 
-    def __init__(self, window: float, tol: float, patience: int = 3) -> None:
-        self.window = window
+    def __init__(self, edge: float, tol: float, min_span: float, patience: int = 3) -> None:
+        self.edge = edge
         self.tol = tol
+        self.min_span = min_span
         self.patience = patience
 
     def initialize(self, context: Any) -> None:
@@ -108,15 +185,13 @@ class SteadyMigrationStop:
         history = context.history
         if len(history) < self.patience + 3:
             return None
-        last = None
-        for back in range(self.patience):
-            last = migration_windows(history[: len(history) - back], self.window)
-            if last is None or last.change >= self.tol:
-                return None
-        assert last is not None
-        velocity = migration_windows(history, self.window)
-        assert velocity is not None
-        return f"steady migration at {velocity.velocity * 1e9:.3g} um/ks"
+        columns = _columns(history)
+        last = len(history) - 1
+        results = [_windows(columns, last - back, self.edge, self.min_span) for back in range(self.patience)]
+        if any(w is None or not w.change < self.tol for w in results):
+            return None
+        assert results[0] is not None
+        return f"{MIGRATION_REASON} at {results[0].velocity * 1e9:.3g} um/ks"
 
     def finalize(self, context: Any, result: Any) -> None:
         pass

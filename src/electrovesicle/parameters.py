@@ -245,13 +245,13 @@ class TimeControl(_Section):
     dt0: float = _p(40.0, "s", "initial step", lo=0)
     dt_min: float = _p(0.1, "s", "smallest step; below it the run stops as failed", lo=0)
     dt_max: float = _p(100.0, "s", "largest step", lo=0)
-    t_end: float = _p(2.0e4, "s", "end time if equilibrium is not reached first", lo=0)
+    t_end: float = _p(2.0e4, "s", "end time if no stop (equilibrium, steady migration, contact) comes first", lo=0)
     equilibrium_tol: float = _p(1.0e-7, "1/s", "stop when |dF/dt| / |F| falls below this", lo=0)
     migration_tol: float = _p(
         1.0e-2,
         "-",
         "stop a travelling vesicle when shape, energies and speed change by less than this between two "
-        "windows of one element of centroid displacement",
+        "windows of whole elements of centroid displacement lasting half the bending time R0^3/(M k) together",
         lo=0,
     )
     order: int = _p(2, "-", "BDF order (1 or 2)", lo=1, hi=2, lo_open=False)

@@ -6,7 +6,8 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from . import __version__
-from .migration import migration_windows
+from .mesh import element_edge_z
+from .migration import MIGRATION_REASON, migration_min_span, migration_windows
 
 if TYPE_CHECKING:
     from .driver import Result
@@ -46,7 +47,11 @@ def make_summary(result: Result) -> dict[str, Any]:
         "interface_width_max_m",
     ]
     summary: dict[str, Any] = {key: _clean(float(last[key])) for key in keys}
-    windows = migration_windows(result.history, result.config.mesh.h)
+    geometry = result.config.geometry
+    windows = None
+    if result.status.startswith(MIGRATION_REASON):  # a velocity only for a run that ended travelling steadily
+        edge = element_edge_z(geometry.W, geometry.L, result.config.mesh.h)
+        windows = migration_windows(result.history, edge, migration_min_span(result.config))
     summary["centroid_velocity_m_per_s"] = None if windows is None else windows.velocity
     s = result.stats
     summary.update(
