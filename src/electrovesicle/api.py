@@ -7,8 +7,7 @@ from pathlib import Path
 from .checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint
 from .config_io import config_to_dict, load_config
 from .driver import Result, simulate
-from .mesh import element_edge_z
-from .migration import BoxContactStop, SteadyMigrationStop, migration_min_span
+from .migration import BoxContactStop, SteadyMigrationStop
 from .observers import LogObserver, ProgressBar, SteadyStateStop
 from .output import RunFolder, prepare_run_dir
 from .parameters import Config, ConfigError
@@ -67,9 +66,7 @@ def run(
     observers: list[object] = [  # contact first: a run touching the box is never reported converged
         BoxContactStop(geometry.W / 2, geometry.L / 2, CONTACT_GAP_PER_B * cfg.phase_field.b),
         SteadyStateStop(cfg.time.equilibrium_tol),
-        SteadyMigrationStop(
-            element_edge_z(geometry.W, geometry.L, cfg.mesh.h), cfg.time.migration_tol, migration_min_span(cfg)
-        ),
+        SteadyMigrationStop.from_config(cfg),
         LogObserver(),
     ]
     if progress:

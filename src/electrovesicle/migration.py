@@ -19,7 +19,9 @@ from typing import Any
 
 import numpy as np
 
+from .mesh import element_edge_z
 from .observables import Snapshot
+from .observers import StopObserver
 from .parameters import Config
 
 __all__ = [
@@ -28,7 +30,9 @@ __all__ = [
     "MigrationWindows",
     "SteadyMigrationStop",
     "bending_time",
+    "migration_edge",
     "migration_min_span",
+    "migration_velocity",
     "migration_windows",
 ]
 
@@ -58,9 +62,23 @@ class MigrationWindows:
     elements: int
 
 
-def _columns(history: list[dict[str, float]]) -> dict[str, np.ndarray]:
-    keys = ("time_s", "centroid_z_m", *ENERGY_KEYS, *SHAPE_KEYS)
-    return {key: np.array([row[key] for row in history], dtype=float) for key in keys}
+@dataclass(frozen=True)
+class _Columns:
+    """History columns and the running trapezoid integrals of the compared quantities (prefix-consistent)."""
+
+    t: np.ndarray
+    z: np.ndarray
+    integrals: dict[str, tuple[np.ndarray, np.ndarray]]  # key -> (values, integral from t[0] to each t)
+
+
+def _columns(history: list[dict[str, float]]) -> _Columns:
+    t = np.array([row["time_s"] for row in history], dtype=float)
+    z = np.array([row["centroid_z_m"] for row in history], dtype=float)
+    integrals = {}
+    for key in (*ENERGY_KEYS, *SHAPE_KEYS):
+        q = np.array([row[key] for row in history], dtype=float)
+        integrals[key] = (q, np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(t))]))
+    return _Columns(t, z, integrals)
 
 
 def _crossing(t: np.ndarray, z: np.ndarray, end: int, distance: float) -> float | None:
@@ -108,14 +126,11 @@ def _compare(
     return float(max(changes)), float(v_later), first
 
 
-def _windows(columns: dict[str, np.ndarray], end: int, edge: float, min_span: float) -> MigrationWindows | None:
-    t, z = columns["time_s"][: end + 1], columns["centroid_z_m"][: end + 1]
+def _windows(columns: _Columns, end: int, edge: float, min_span: float) -> MigrationWindows | None:
+    t, z = columns.t[: end + 1], columns.z[: end + 1]
     if end < 2 or not np.all(np.isfinite(z)) or np.any(np.diff(t) <= 0.0):
         return None
-    integrals = {}
-    for key in (*ENERGY_KEYS, *SHAPE_KEYS):
-        q = columns[key][: end + 1]
-        integrals[key] = (q, np.concatenate([[0.0], np.cumsum(0.5 * (q[1:] + q[:-1]) * np.diff(t))]))
+    integrals = {key: (q[: end + 1], cumulative[: end + 1]) for key, (q, cumulative) in columns.integrals.items()}
     # the fewest whole elements whose two windows last min_span; start from the displacement over min_span
     recent = abs(z[end] - float(np.interp(t[end] - min_span, t, z)))
     elements = max(1, int(recent // (2.0 * edge)))
@@ -160,13 +175,24 @@ def migration_min_span(config: Config) -> float:
     return 0.5 * bending_time(config.geometry.R0, config.membrane.k, config.phase_field.mobility)
 
 
-class SteadyMigrationStop:
+def migration_edge(config: Config) -> float:
+    """Window unit, m: the axial element edge of the configured mesh (one period of the pinning oscillation)."""
+    return element_edge_z(config.geometry.W, config.geometry.L, config.mesh.h)
+
+
+def migration_velocity(config: Config, history: list[dict[str, float]]) -> float | None:
+    """Mean centroid velocity (m/s) of the later window of a steadily migrating run, None if it has no windows."""
+    windows = migration_windows(history, migration_edge(config), migration_min_span(config))
+    return None if windows is None else windows.velocity
+
+
+class SteadyMigrationStop(StopObserver):
     """Stop a travelling vesicle whose shape and speed no longer change between displacement windows.
 
     The reason reads ``steady migration at V um/ks`` (V signed, up is positive).
 
     Args:
-        edge: axial element edge, m (``mesh.element_edge_z``: one pinning period).
+        edge: axial element edge, m (``migration_edge``: one pinning period).
         tol: largest allowed change between the windows (``time.migration_tol``).
         min_span: shortest duration of the two windows together, s (``bending_time``/2).
         patience: consecutive accepted steps that must satisfy it.
@@ -178,8 +204,10 @@ class SteadyMigrationStop:
         self.min_span = min_span
         self.patience = patience
 
-    def initialize(self, context: Any) -> None:
-        pass
+    @classmethod
+    def from_config(cls, config: Config) -> SteadyMigrationStop:
+        """The stop with the configured element edge, ``time.migration_tol`` and half the bending time."""
+        return cls(migration_edge(config), config.time.migration_tol, migration_min_span(config))
 
     def handle(self, context: Any, snapshot: Snapshot) -> str | None:
         history = context.history
@@ -193,11 +221,8 @@ class SteadyMigrationStop:
         assert results[0] is not None
         return f"{MIGRATION_REASON} at {results[0].velocity * 1e9:.3g} um/ks"
 
-    def finalize(self, context: Any, result: Any) -> None:
-        pass
 
-
-class BoxContactStop:
+class BoxContactStop(StopObserver):
     """Stop when the C = 0 contour comes within ``gap`` of an electrode or of the side wall.
 
     Past that point the diffuse layer meets the box boundary and the run no longer describes a free vesicle.
@@ -213,9 +238,6 @@ class BoxContactStop:
         self.half_height = half_height
         self.gap = gap
 
-    def initialize(self, context: Any) -> None:
-        pass
-
     def handle(self, context: Any, snapshot: Snapshot) -> str | None:
         contour = snapshot.contour
         if not len(contour):
@@ -229,6 +251,3 @@ class BoxContactStop:
             if distance < self.gap:
                 return f"stopped: the membrane is {distance * 1e6:.2f} um from the {name}"
         return None
-
-    def finalize(self, context: Any, result: Any) -> None:
-        pass

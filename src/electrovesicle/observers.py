@@ -9,12 +9,22 @@ from tqdm import tqdm
 
 from .observables import EV, Snapshot
 
-__all__ = ["LogObserver", "ProgressBar", "SteadyStateStop"]
+__all__ = ["LogObserver", "ProgressBar", "SteadyStateStop", "StopObserver"]
 
 log = logging.getLogger("electrovesicle")
 
 
-class SteadyStateStop:
+class StopObserver:
+    """Base of the stops: they only answer ``handle``; ``initialize`` and ``finalize`` do nothing."""
+
+    def initialize(self, context: Any) -> None:
+        pass
+
+    def finalize(self, context: Any, result: Any) -> None:
+        pass
+
+
+class SteadyStateStop(StopObserver):
     """Stop when |dF_bm/dt| / |F_bm| < tol (1/s) on ``patience`` consecutive accepted steps.
 
     Stateless: it reads the history, so a resumed run decides exactly as an uninterrupted one.
@@ -28,9 +38,6 @@ class SteadyStateStop:
         self.tol = tol
         self.patience = patience
 
-    def initialize(self, context: Any) -> None:
-        pass
-
     def _quiet(self, old: dict[str, float], new: dict[str, float]) -> bool:
         e_new, e_old = new["bending_energy_J"], old["bending_energy_J"]
         return abs(e_new - e_old) < self.tol * max(abs(e_new), 1e-300) * new["dt_s"]
@@ -41,9 +48,6 @@ class SteadyStateStop:
             return None
         quiet = all(self._quiet(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True))
         return "equilibrium" if quiet else None
-
-    def finalize(self, context: Any, result: Any) -> None:
-        pass
 
 
 class ProgressBar:

@@ -6,8 +6,7 @@ import math
 from typing import TYPE_CHECKING, Any
 
 from . import __version__
-from .mesh import element_edge_z
-from .migration import MIGRATION_REASON, migration_min_span, migration_windows
+from .migration import MIGRATION_REASON, migration_velocity
 
 if TYPE_CHECKING:
     from .driver import Result
@@ -47,12 +46,8 @@ def make_summary(result: Result) -> dict[str, Any]:
         "interface_width_max_m",
     ]
     summary: dict[str, Any] = {key: _clean(float(last[key])) for key in keys}
-    geometry = result.config.geometry
-    windows = None
-    if result.status.startswith(MIGRATION_REASON):  # a velocity only for a run that ended travelling steadily
-        edge = element_edge_z(geometry.W, geometry.L, result.config.mesh.h)
-        windows = migration_windows(result.history, edge, migration_min_span(result.config))
-    summary["centroid_velocity_m_per_s"] = None if windows is None else windows.velocity
+    steady = result.status.startswith(MIGRATION_REASON)  # a velocity only for a run that ended travelling steadily
+    summary["centroid_velocity_m_per_s"] = migration_velocity(result.config, result.history) if steady else None
     s = result.stats
     summary.update(
         {
