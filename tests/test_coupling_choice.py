@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import FIELD_OBSERVABLES
 
 from electrovesicle import load_preset, run
 from electrovesicle.config_io import apply_overrides
@@ -16,14 +17,7 @@ from electrovesicle.problem import PhaseFieldProblem
 from electrovesicle.stepper import BDFStepper, SolverState
 
 COARSE = ["mesh.h=2.0e-6", "phase_field.b=1.0e-6", "time.dt0=1.0", "time.dt_min=1e-3"]
-COMPARED = (
-    "bending_energy_J",
-    "membrane_dielectric_energy_J",
-    "electrolyte_dielectric_energy_J",
-    "area_functional_m2",
-    "volume_functional_m3",
-    "aspect_ratio",
-)
+COMPARED = FIELD_OBSERVABLES
 
 
 def test_staggered_step_holds_phi_and_refresh_solves_it():

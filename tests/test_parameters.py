@@ -44,6 +44,8 @@ def test_override_parses_toml_values():
         ("membrane.k=nan", ["membrane.k", "finite"]),
         ("geometry.R0=3e-5", ["geometry.R0", "box"]),
         ("time.order=3", ["time.order", "[1, 2]"]),
+        ("mesh.h_far=5e-7", ["mesh.h_far", "[mesh.h, min(W, L)/4]"]),
+        ("mesh.h_far=3e-6", ["mesh.core", "at least"]),
     ],
 )
 def test_bad_values_give_one_line_naming_the_key(override, words):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import json
 import math
 import os
 import signal
@@ -49,6 +50,38 @@ def test_two_level_ramp_end_to_end(tmp_path):
     assert _rows(out) == rows
     # other levels on resume are refused
     assert main(["ramp", "cell-case2", "--E0", "0:2e4:1e4", *SETS, "--out", str(out), "--resume"]) == 2
+    # so is another base config, naming the key
+    assert (
+        main(
+            [
+                "ramp",
+                "cell-case2",
+                "--E0",
+                "0:1e4:1e4",
+                *SETS,
+                "--set",
+                "membrane.k=2e-19",
+                "--out",
+                str(out),
+                "--resume",
+            ]
+        )
+        == 2
+    )
+
+
+def test_ramp_written_before_a_parameter_existed_resumes(tmp_path):
+    """A folder of an earlier version lacks keys added since (0.5: mesh.h_far, mesh.core): at their defaults
+    they do not count as a change, so the finished ramp resumes (and recomputes nothing)."""
+    out = tmp_path / "ramp"
+    assert main(["ramp", "cell-case2", "--E0", "0:1e4:1e4", *SETS, "--out", str(out), "--no-progress"]) == 0
+    rows = _rows(out)
+    manifest = json.loads((out / "ramp.json").read_text())
+    for key in ("h_far", "core"):
+        del manifest["base_config"]["mesh"][key]
+    (out / "ramp.json").write_text(json.dumps(manifest))
+    assert main(["ramp", "cell-case2", "--E0", "0:1e4:1e4", *SETS, "--out", str(out), "--resume", "--no-progress"]) == 0
+    assert _rows(out) == rows
 
 
 @pytest.mark.slow

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 
 from electrovesicle.cli import main
@@ -55,6 +57,19 @@ def test_quick_target_end_to_end_and_resume_skips_it(tmp_path):
     assert (out / "fig3" / "runs" / "Case_I" / "summary.json").stat().st_mtime_ns == stamp
     assert results[0].table == table
     assert main(["reproduce", "fig3", "--quick", "--out", str(out), "--no-progress"]) == 2  # non-empty, refused
+
+
+def test_resumed_target_reports_the_runs_wall_time_over_every_invocation(tmp_path):
+    out = tmp_path / "rep"
+    reproduce("fig3", out, quick=True)
+    summary = json.loads((out / "fig3" / "runs" / "Case_I" / "summary.json").read_text())
+    (out / "fig3" / "comparison.md").unlink()  # as if interrupted after the run, before the table
+    table = reproduce("fig3", out, quick=True, resume=True)[0].table
+    this_invocation = float(table.split("Wall time: ")[1].split()[0])
+    assert this_invocation < summary["wall_time_s"]  # the finished run is loaded, not rerun
+    assert f"over every invocation is {summary['wall_time_s']:.0f} s." in table
+    again = reproduce("fig3", out, quick=True, resume=True)[0]  # skipped: its table is read back
+    assert again.wall_time_s == round(summary["wall_time_s"])
 
 
 @pytest.mark.slow

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint
-from .config_io import config_to_dict, load_config
+from .config_io import differing_keys, load_config
 from .driver import Result, simulate
 from .migration import BoxContactStop, SteadyMigrationStop
 from .observers import LogObserver, ProgressBar, SteadyStateStop
@@ -18,20 +18,10 @@ CONTACT_GAP_PER_B = 4.0
 """Contact stop at 4 b from the box: the tanh profile reaches |C| = 0.99 at sqrt(2) atanh(0.99) b = 3.74 b."""
 
 
-def _differing_keys(old: Config, new: Config) -> list[str]:
-    a, b = config_to_dict(old), config_to_dict(new)
-    return [
-        f"{section}.{key} ({a[section][key]!r} -> {b[section][key]!r})"
-        for section in a
-        for key in a[section]
-        if a[section][key] != b[section][key]
-    ]
-
-
 def _check_resumable(out: Path, config: Config) -> None:
     if not (out / CHECKPOINT_FILE).is_file() or not (out / "config.toml").is_file():
         raise ConfigError(f"--resume {out}: no checkpoint there (not a run folder, or not resumable)")
-    differing = _differing_keys(load_config(out / "config.toml"), config)
+    differing = differing_keys(load_config(out / "config.toml"), config)
     if differing:
         raise ConfigError(
             f"--resume {out}: the config differs from the folder's config.toml in " + ", ".join(differing)

@@ -122,3 +122,15 @@ def dump_toml(config: Config) -> str:
         lines.extend(f"{key} = {_toml_value(value)}" for key, value in values.items())
         lines.append("")
     return "\n".join(lines)
+
+
+def differing_keys(old: Config, new: Config) -> list[str]:
+    """``section.key (old -> new)`` for every parameter that differs (keys added since ``old`` was written
+    compare at their defaults, so a folder written by an earlier version resumes if nothing else changed)."""
+    a, b = config_to_dict(old), config_to_dict(new)
+    return [
+        f"{section}.{key} ({a[section][key]!r} -> {b[section][key]!r})"
+        for section in a
+        for key in a[section]
+        if a[section][key] != b[section][key]
+    ]

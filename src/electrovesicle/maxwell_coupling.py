@@ -97,8 +97,7 @@ class MaxwellCoupling:
         """C = 0 contour points (um), outward normals grad C / |grad C| and arclength (um)."""
         p = self.problem
         box = p.box
-        r = np.linspace(0.0, box.half_width, SAMPLES_PER_ELEMENT * box.nr + 1)
-        z = np.linspace(-box.half_height, box.half_height, SAMPLES_PER_ELEMENT * box.nz + 1)
+        r, z = box.sample_axes(SAMPLES_PER_ELEMENT)
         rr, zz = np.meshgrid(r, z)
         values, _ = p.sample(u, rr.ravel(), zz.ravel(), gradient=False)
         raw = extract_contour(r, z, values.reshape(rr.shape))

@@ -1,50 +1,125 @@
-"""Structured mesh of quadrilaterals on the axisymmetric (r, z) half plane (paper §5.1)."""
+"""Structured mesh of quadrilaterals on the axisymmetric (r, z) half plane (paper §5.1), uniform or graded.
+
+The paper meshes the whole box uniformly (40 x 80 Q2 rectangles of 0.75 um on the Cell box). A graded mesh
+keeps that edge h on the core r <= core, |z| <= core around the vesicle and lets the edges outside grow by at
+most ``GROWTH`` per element up to ``h_far``: C is 1 there and phi nearly linear, so the far field needs few
+unknowns (docs/performance.md, "graded mesh").
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 from ngsolve import Mesh
 from ngsolve.meshes import MakeStructured2DMesh
 
-__all__ = ["BoxMesh", "AXIS", "ELECTRODES_AND_WALL", "element_edge_z"]
+__all__ = ["BoxMesh", "AXIS", "ELECTRODES_AND_WALL", "GROWTH", "element_edge_z", "graded_nodes", "is_graded"]
 
 AXIS = "left"
 """Boundary r = 0: natural (symmetry) condition for every field."""
 ELECTRODES_AND_WALL = "bottom|right|top"
 """Boundaries z = -L/2, r = W/2, z = +L/2: C = 1, P = 0 (paper §5.1)."""
+GROWTH = 1.25
+"""Largest ratio of neighbouring element edges in the graded part of a mesh."""
+
+
+def is_graded(length: float, h: float, core: float, h_far: float) -> bool:
+    """Whether :func:`graded_nodes` grades [0, length] (else its nodes are uniform)."""
+    return h_far > h and core > 0.0 and max(1, round(core / h)) * h < length
+
+
+def graded_nodes(length: float, h: float, core: float = 0.0, h_far: float = 0.0) -> np.ndarray:
+    """Node coordinates on [0, length]: edges of exactly h on [0, n h] (n = round(core / h)), then edges
+    growing by GROWTH up to h_far, stretched slightly to end at ``length``.
+
+    With ``h_far <= h``, ``core <= 0`` or n h >= length the nodes are uniform, about h apart (what the uniform
+    mesh has always used: round(length / h) edges). Any length unit.
+    """
+    if not is_graded(length, h, core, h_far):
+        return np.linspace(0.0, length, max(1, round(length / h)) + 1)
+    n_core = max(1, round(core / h))
+    core, edge = n_core * h, h
+    outer: list[float] = []
+    while sum(outer) < length - core:
+        edge = min(edge * GROWTH, h_far)
+        outer.append(edge)
+    if len(outer) > 1 and sum(outer) - (length - core) > 0.5 * outer[-1]:
+        outer.pop()  # stretch the rest slightly rather than squeeze a sliver
+    spacing = np.asarray(outer) * (length - core) / sum(outer)
+    return np.concatenate([np.linspace(0.0, core, n_core + 1), core + np.cumsum(spacing)])
 
 
 @dataclass(frozen=True)
 class BoxMesh:
-    """Rectangles of size about h on r in [0, half_width], z in [-half_height, half_height].
+    """Rectangles on r in [0, half_width], z in [-half_height, half_height]; all lengths in solver units (um).
 
-    All lengths in solver units (um).
+    Args:
+        half_width, half_height: the box.
+        h: element edge (on the core if graded).
+        h_far: largest edge outside the core; 0 (or <= h) keeps the mesh uniform.
+        core: half-size of the square r <= core, |z| <= core meshed with edge h (graded meshes only).
     """
 
     half_width: float
     half_height: float
     h: float
+    h_far: float = 0.0
+    core: float = 0.0
+
+    @property
+    def r_nodes(self) -> np.ndarray:
+        return graded_nodes(self.half_width, self.h, self.core, self.h_far)
+
+    @property
+    def z_nodes(self) -> np.ndarray:
+        hh = self.half_height
+        if not is_graded(hh, self.h, self.core, self.h_far):  # uniform: one spacing over the full height
+            return np.linspace(-hh, hh, max(1, round(2.0 * hh / self.h)) + 1)
+        upper = graded_nodes(hh, self.h, self.core, self.h_far)
+        return np.concatenate([-upper[:0:-1], upper])
+
+    @property
+    def graded(self) -> bool:
+        """Whether z is graded (then the vesicle's elements are the core's, of edge h)."""
+        return is_graded(self.half_height, self.h, self.core, self.h_far)
 
     @property
     def nr(self) -> int:
-        return max(1, round(self.half_width / self.h))
+        return len(self.r_nodes) - 1
 
     @property
     def nz(self) -> int:
-        return max(1, round(2.0 * self.half_height / self.h))
+        return len(self.z_nodes) - 1
+
+    @property
+    def fine_edge_z(self) -> float:
+        """Axial element edge where the vesicle is (the core of a graded mesh)."""
+        z = self.z_nodes
+        return float(z[len(z) // 2 + 1] - z[len(z) // 2]) if self.graded else float(z[1] - z[0])
+
+    def sample_axes(self, per_element: int) -> tuple[np.ndarray, np.ndarray]:
+        """Regular r and z sample points, ``per_element`` per fine element edge, over the whole box."""
+        nr = max(1, round(self.half_width / self.h))
+        nz = max(1, round(2.0 * self.half_height / self.h))
+        return (
+            np.linspace(0.0, self.half_width, per_element * nr + 1),
+            np.linspace(-self.half_height, self.half_height, per_element * nz + 1),
+        )
 
     def build(self) -> Mesh:
         """The NGSolve mesh; x is r, y is z; boundaries bottom, right, top, left (= axis)."""
-        w, hh = self.half_width, self.half_height
+        r, z = self.r_nodes, self.z_nodes
+        nr, nz = len(r) - 1, len(z) - 1
+        ir, iz = np.arange(nr + 1), np.arange(nz + 1)
         return MakeStructured2DMesh(
             quads=True,
-            nx=self.nr,
-            ny=self.nz,
-            mapping=lambda x, y: (w * x, -hh + 2.0 * hh * y),
+            nx=nr,
+            ny=nz,
+            mapping=lambda x, y: (float(np.interp(x * nr, ir, r)), float(np.interp(y * nz, iz, z))),
         )
 
 
-def element_edge_z(W: float, L: float, h: float) -> float:
-    """Axial edge of the elements BoxMesh builds for box width W, height L and target edge h (any unit)."""
-    return L / BoxMesh(W / 2, L / 2, h).nz
+def element_edge_z(W: float, L: float, h: float, h_far: float = 0.0, core: float = 0.0) -> float:
+    """Axial edge of the elements BoxMesh builds where the vesicle is, for box W x L and edges h (any unit)."""
+    return BoxMesh(W / 2, L / 2, h, h_far, core).fine_edge_z

@@ -177,7 +177,8 @@ def migration_min_span(config: Config) -> float:
 
 def migration_edge(config: Config) -> float:
     """Window unit, m: the axial element edge of the configured mesh (one period of the pinning oscillation)."""
-    return element_edge_z(config.geometry.W, config.geometry.L, config.mesh.h)
+    g, m = config.geometry, config.mesh
+    return element_edge_z(g.W, g.L, m.h, m.h_far, m.core)
 
 
 def migration_velocity(config: Config, history: list[dict[str, float]]) -> float | None:

@@ -36,8 +36,7 @@ class Snapshot:
 def sample_grid(problem: PhaseFieldProblem, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """C on a regular grid (solver units) of ``SAMPLES_PER_ELEMENT`` points per element edge."""
     box = problem.box
-    r = np.linspace(0.0, box.half_width, SAMPLES_PER_ELEMENT * box.nr + 1)
-    z = np.linspace(-box.half_height, box.half_height, SAMPLES_PER_ELEMENT * box.nz + 1)
+    r, z = box.sample_axes(SAMPLES_PER_ELEMENT)
     rr, zz = np.meshgrid(r, z)
     C, _ = problem.sample(u, rr.ravel(), zz.ravel(), gradient=False, keep_points=True)
     return r, z, C.reshape(rr.shape)

@@ -196,6 +196,12 @@ class MeshSpec(_Section):
 
     SECTION = "mesh"
     h: float = _p(7.5e-7, "m", "element edge length (0.75 um gives 40 x 80 on the Cell box)", lo=0)
+    h_far: float = _p(
+        0.0, "m", "graded mesh: largest edge outside the core (0 = uniform mesh of edge h)", lo=0, lo_open=False
+    )
+    core: float = _p(
+        0.0, "m", "graded mesh: half-size of the square r, abs(z) <= core meshed with edge h", lo=0, lo_open=False
+    )
 
 
 @dataclass(frozen=True)
@@ -348,6 +354,17 @@ class Config:
             )
         if h > g.W / 4 or h > g.L / 4:
             raise ConfigError(f"mesh.h = {h:g} m must be at most a quarter of geometry.W and geometry.L")
+        m = self.mesh
+        if m.h_far > 0.0:
+            if not h <= m.h_far <= min(g.W, g.L) / 4:
+                raise ConfigError(
+                    f"mesh.h_far = {m.h_far:g} m must lie in [mesh.h, min(W, L)/4] = [{h:g}, {min(g.W, g.L) / 4:g}] m"
+                )
+            if m.core < reach * (1.0 - 1e-9):
+                raise ConfigError(
+                    f"mesh.core = {m.core:g} m must hold the initial vesicle: allowed at least "
+                    f"R0 + 4 b + |z0| = {reach:g} m (with mesh.h_far > 0)"
+                )
         t = self.time
         if not t.dt_min <= t.dt0 <= t.dt_max:
             raise ConfigError(

@@ -55,7 +55,7 @@ class PhaseFieldProblem:
         self.config = config
         self.scales = Scales.from_config(config)
         self.nd = Dimensionless.from_config(config, self.scales)
-        self.box = BoxMesh(self.nd.half_width, self.nd.half_height, self.nd.h)
+        self.box = BoxMesh(self.nd.half_width, self.nd.half_height, self.nd.h, self.nd.h_far, self.nd.core)
         self.mesh = self.box.build()
         self.scalar_space = ng.H1(self.mesh, order=2, dirichlet=ELECTRODES_AND_WALL)
         multiplier = ng.NumberSpace(self.mesh)

@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from .api import run
-from .config_io import config_to_dict
+from .config_io import config_from_dict, config_to_dict, differing_keys
 from .output import atomic_write_text, prepare_run_dir, write_json_atomic
 from .parameters import Config, ConfigError
 from .results import load_run
@@ -75,8 +75,14 @@ def _check_resume(out: Path, base: Config, levels: list[float]) -> None:
         manifest = json.loads((out / "ramp.json").read_text())
     except (OSError, ValueError):
         raise ConfigError(f"--resume {out}: no ramp.json there (not a ramp folder)") from None
-    if manifest != json.loads(json.dumps(_manifest(base, levels))):
-        raise ConfigError(f"--resume {out}: the levels or the base config differ from the folder's ramp.json")
+    stored = [float(E0) for E0 in manifest.get("levels_V_per_m", [])]
+    if stored != [float(E0) for E0 in levels]:
+        raise ConfigError(f"--resume {out}: the levels {levels} differ from the folder's ramp.json ({stored})")
+    differing = differing_keys(config_from_dict(manifest.get("base_config", {}), source=f"{out}/ramp.json"), base)
+    if differing:
+        raise ConfigError(
+            f"--resume {out}: the base config differs from the folder's ramp.json in " + ", ".join(differing)
+        )
 
 
 def _write_table(out: Path, levels: list[float], summaries: list[dict[str, Any]]) -> None:

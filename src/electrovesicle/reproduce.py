@@ -73,7 +73,12 @@ def _run_once(config: Config, folder: Path, resume: bool, progress: bool) -> dic
 
 def _reproduce_target(
     target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str
-) -> tuple[str, bool]:
+) -> tuple[str, bool, float]:
+    """Run one target; return its table, whether a run failed, and the runs' summed solver wall time (s).
+
+    The solver wall time is each run's own ``wall_time_s``, which a resumed run carries over from its
+    checkpoint, so for a target continued over several invocations it is the total, not this invocation's.
+    """
     if target.kind == "ramp":
         levels = [target.levels[0], target.levels[-1]] if quick else list(target.levels)
         classes = [target.level_classes[0], target.level_classes[-1]] if quick else list(target.level_classes)
@@ -85,7 +90,8 @@ def _reproduce_target(
         failed = len(result.summaries) < len(levels) or any(
             str(s.get("status", "")).startswith("failed") for s in result.summaries
         )
-        return ramp_table(target, result.levels, result.summaries, classes), failed
+        solver_wall = sum(float(s.get("wall_time_s", 0.0)) for s in result.summaries)
+        return ramp_table(target, result.levels, result.summaries, classes), failed, solver_wall
     summaries, folders, labels = [], [], []
     for i, variant in enumerate(target.variants):
         quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None
@@ -99,7 +105,8 @@ def _reproduce_target(
     if histories.is_file():  # the paper's panels (b)-(g): energies, A, V, dp, gamma over time
         shutil.copyfile(histories, out / f"{target.name}_histories.png")
     failed = any(str(s.get("status", "")).startswith("failed") for s in summaries)
-    return run_table(target, summaries), failed
+    solver_wall = sum(float(s.get("wall_time_s", 0.0)) for s in summaries)
+    return run_table(target, summaries), failed, solver_wall
 
 
 def reproduce(
@@ -140,12 +147,14 @@ def reproduce(
             continue
         folder.mkdir(parents=True, exist_ok=True)
         start = time.perf_counter()
-        table, failed = _reproduce_target(target, folder, quick, resume, progress, model)
+        table, failed, solver_wall = _reproduce_target(target, folder, quick, resume, progress, model)
         wall = time.perf_counter() - start
         mode = "quick (coarse mesh, 20 s of flow per run)" if quick else "full resolution"
         if model != "paper":
             mode += f", field.model = {model}"
         text = f"## {target.name}: {target.title}\n\n{table}\nWall time: {wall:.0f} s ({mode}).\n"
+        if resume and solver_wall > wall:  # runs continued from checkpoints of earlier invocations
+            text += f"Resumed: the runs' solver wall time over every invocation is {solver_wall:.0f} s.\n"
         if failed:
             text += "\n**FAILED**: at least one run stopped with a failure (see its summary.json).\n"
         atomic_write_text(table_path, text)
@@ -159,7 +168,11 @@ def reproduce(
 
 
 def _wall_from(text: str) -> float:
+    """A table's wall time: the runs' total over every invocation if it was resumed, else the invocation's."""
+    wall = float("nan")
     for line in text.splitlines():
         if line.startswith("Wall time:"):
-            return float(line.split()[2])
-    return float("nan")
+            wall = float(line.split()[2])
+        elif line.startswith("Resumed:"):
+            return float(line.rstrip(".").split()[-2])
+    return wall

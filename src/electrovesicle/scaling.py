@@ -78,6 +78,8 @@ class Dimensionless:
     half_height: float
     b: float
     h: float
+    h_far: float
+    core: float
     c0: float
     z0: float
     c1: float
@@ -105,6 +107,8 @@ class Dimensionless:
             half_height=g.L / 2 / s.length,
             b=config.phase_field.b / s.length,
             h=config.mesh.h / s.length,
+            h_far=config.mesh.h_far / s.length,
+            core=config.mesh.core / s.length,
             c0=config.membrane.c0 * s.length,
             z0=config.initial.z0 / s.length,
             c1=config.constraints.c1 / s.pressure,

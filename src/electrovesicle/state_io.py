@@ -27,6 +27,8 @@ def save_state(path: Path, problem: PhaseFieldProblem, t_seconds: float, u: np.n
         f.attrs["nz"] = problem.box.nz
         f.attrs["half_width_um"] = problem.box.half_width
         f.attrs["half_height_um"] = problem.box.half_height
+        f.attrs["h_far_um"] = problem.box.h_far
+        f.attrs["core_um"] = problem.box.core
         f.attrs["n_scalar"] = problem.n_scalar
         f.attrs["layout"] = "C, P (Q2 H1 dofs, solver units), osmotic pressure, surface tension"
         f.flush()
@@ -45,10 +47,13 @@ def load_state_C(run_dir: str, problem: PhaseFieldProblem) -> np.ndarray:
             and int(f.attrs["nz"]) == problem.box.nz
             and abs(float(f.attrs["half_width_um"]) - problem.box.half_width) < 1e-9
             and abs(float(f.attrs["half_height_um"]) - problem.box.half_height) < 1e-9
+            and abs(float(f.attrs.get("h_far_um", 0.0)) - problem.box.h_far) < 1e-9
+            and abs(float(f.attrs.get("core_um", 0.0)) - problem.box.core) < 1e-9
         )
         if not same:
             raise ConfigError(
-                f"initial.from = {run_dir!r}: that run used another mesh or box; allowed: the same W, L and mesh.h"
+                f"initial.from = {run_dir!r}: that run used another mesh or box; "
+                "allowed: the same W, L, mesh.h, mesh.h_far and mesh.core"
             )
         u = np.array(f["u"])
     return u[: problem.n_scalar].copy()

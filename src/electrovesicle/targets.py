@@ -24,6 +24,12 @@ QUICK_OVERRIDES = (
 FIELD_STEPPING = ("time.dt0=1.0", "time.dt_min=1.0e-3")
 """Field targets start each run with 1 s steps and may go down to 1 ms: the field transients (flexoelectric
 above all) are faster than the paper's 0.1 s floor on our meshes (docs/reproduction/README.md)."""
+GRADED_CELL = ("mesh.h_far=1.5e-6", "mesh.core=1.4e-5")
+"""Ramps whose vesicle stays at the centre (e11 = 0): the paper's 0.75 um elements on r, |z| <= 14 um, growing to
+1.5 um beyond. Measured against the uniform paper mesh: Case I F_bm 4e-7, dp 1.3e-4, aspect 1e-7 apart; 41 % fewer
+elements (docs/performance.md, graded mesh). Not for migrating vesicles, which leave the core."""
+QUICK_GRADED = ("mesh.h_far=4.0e-6",)
+"""``--quick`` keeps those targets graded: 2 um elements on the core, growing to 4 um."""
 
 
 @dataclass(frozen=True)
@@ -125,7 +131,8 @@ _TARGET_LIST = [
         "Ramp 0 -> 70 kV/m, sigma_i < sigma_o, e11 = 0 (Cell); fig7: its potential maps",
         "cell-case2",
         kind="ramp",
-        overrides=FIELD_STEPPING,
+        overrides=(*FIELD_STEPPING, *GRADED_CELL),
+        quick_overrides=QUICK_GRADED,
         levels=tuple(i * 1.0e4 for i in range(8)),
         level_classes=("sphere", "oblate", "oblate", "oblate", "oblate", "drum", "drum", "drum"),
         notes="oblate up to 40 kV/m, then drum; non-uniform interface width (thinning at P1, P2) at 70 kV/m.",
@@ -135,19 +142,21 @@ _TARGET_LIST = [
         "Ramp 0 -> 200 kV/m, Vesicle set",
         "vesicle",
         kind="ramp",
-        overrides=("mesh.h=1.95e-6", "phase_field.b=1.3e-6", *FIELD_STEPPING),
+        overrides=("mesh.h=1.95e-6", "phase_field.b=1.3e-6", "mesh.h_far=3.9e-6", "mesh.core=3.0e-5", *FIELD_STEPPING),
         levels=tuple(i * 5.0e4 for i in range(5)),
         level_classes=("sphere", None, None, None, "drum"),
-        quick_overrides=("mesh.h=4.0e-6", "phase_field.b=2.0e-6"),
-        notes="sphere -> drum (Riske & Dimova). Mesh: the paper gives no mesh for this box (156 um); we use its "
-        "40 x 80 elements (h = 1.95 um) with b = 1.3 um (b / h as on the Cell mesh).",
+        quick_overrides=("mesh.h=4.0e-6", "phase_field.b=2.0e-6", "mesh.h_far=8.0e-6"),
+        notes="sphere -> drum (Riske & Dimova). Mesh: the paper gives no mesh for this box (156 um); we use "
+        "h = 1.95 um (its 40 x 80 elements) with b = 1.3 um (b / h as on the Cell mesh) on r, |z| <= 30 um, "
+        "growing to 3.9 um beyond.",
     ),
     Target(
         "fig9",
         "Ramp 10 -> 50 kV/m, swapped conductivities sigma_i = 1.2, sigma_o = 0.3 S/m (Cell)",
         "cell-case2",
         kind="ramp",
-        overrides=("media.sigma_i=1.2", "media.sigma_o=0.3", *FIELD_STEPPING),
+        overrides=("media.sigma_i=1.2", "media.sigma_o=0.3", *FIELD_STEPPING, *GRADED_CELL),
+        quick_overrides=QUICK_GRADED,
         levels=tuple(i * 1.0e4 for i in range(1, 6)),
         level_classes=(None, "prolate", None, None, "cylinder"),
         notes="sphere -> prolate between 10 and 20 kV/m; long cylinder at 50 kV/m.",
