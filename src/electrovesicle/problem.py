@@ -22,7 +22,7 @@ from .maxwell_coupling import MaxwellCoupling
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .parameters import Config
 from .potential import Conductivities, PotentialSolver, transmembrane_voltages
-from .quadrature import conduction_measure, energy_measure
+from .quadrature import conduction_measure, constraint_measure, energy_measure
 from .scaling import Dimensionless, Scales
 
 __all__ = ["PhaseFieldProblem", "Functionals"]
@@ -81,6 +81,7 @@ class PhaseFieldProblem:
         self.rate = ng.Parameter(0.0)
         self.r = ng.x
         self.dx = energy_measure()
+        self.dx_constraint = constraint_measure()  # exact for the multiplier rows (quadrature.py)
         self.domain_measure = self.integrate(self.r)  # V_1 / (2 pi)
         self.maxwell = MaxwellCoupling(self) if config.field.model == "maxwell" else None  # issue 6 hook
         # V_0 / (2 pi) and A_0 / (2 pi) in solver units; Parameters, so forms built earlier see updates
@@ -213,19 +214,19 @@ class PhaseFieldProblem:
         if self.maxwell is not None:  # issue 6 hook: Maxwell traction, docs/model.md §12.4
             a += self.maxwell.c_row(C, v) * r * dx
         volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
-        mode = config.constraints.volume
+        mode, dxc = config.constraints.volume, self.dx_constraint
         if mode == "fixed":
-            a += volume_excess * lam * r * dx
+            a += volume_excess * lam * r * dxc
         elif mode == "penalty":
-            a += (-0.5 * dC_dt + 0.25 * nd.c1 * volume_excess) * lam * r * dx
+            a += (-0.5 * dC_dt + 0.25 * nd.c1 * volume_excess) * lam * r * dxc
         else:
-            a += dp * lam * r / self.domain_measure * dx
+            a += dp * lam * r / self.domain_measure * dxc
         if config.constraints.area == "fixed":
             area_excess = forms.area_density(ng.grad(C), nd.b) - self._target_area / self.domain_measure  # L_2
-            a += area_excess * mu * r * dx
+            a += area_excess * mu * r * dxc
         else:
             tension = config.constraints.tension / self.scales.tension  # issue 6 hook: fixed gamma (default 0)
-            a += (gam - tension) * mu * r / self.domain_measure * dx
+            a += (gam - tension) * mu * r / self.domain_measure * dxc
         return a
 
     def refresh_potential(self, u: np.ndarray) -> np.ndarray:

@@ -14,10 +14,20 @@ from __future__ import annotations
 
 import ngsolve as ng
 
-__all__ = ["CONDUCTION_ORDER", "ENERGY_ORDER", "conduction_measure", "energy_measure"]
+__all__ = [
+    "CONDUCTION_ORDER",
+    "CONSTRAINT_ORDER",
+    "ENERGY_ORDER",
+    "conduction_measure",
+    "constraint_measure",
+    "energy_measure",
+]
 
 ENERGY_ORDER = 9
 CONDUCTION_ORDER = 14
+CONSTRAINT_ORDER = 5
+"""The multiplier rows (eq 28): the volume density (1 - C)/2 and its rate times r are of degree 3 per
+direction, the area density |grad C|^2 times r of degree 5, so 3 x 3 points integrate them exactly."""
 
 
 def _measure(order: int) -> ng.comp.DifferentialSymbol:
@@ -27,6 +37,11 @@ def _measure(order: int) -> ng.comp.DifferentialSymbol:
 def energy_measure() -> ng.comp.DifferentialSymbol:
     """dx with the rule of order ENERGY_ORDER."""
     return _measure(ENERGY_ORDER)
+
+
+def constraint_measure() -> ng.comp.DifferentialSymbol:
+    """dx with the rule of order CONSTRAINT_ORDER (the area and volume rows of the residual)."""
+    return _measure(CONSTRAINT_ORDER)
 
 
 def conduction_measure() -> ng.comp.DifferentialSymbol:
