@@ -45,7 +45,8 @@ def test_override_parses_toml_values():
         ("geometry.R0=3e-5", ["geometry.R0", "box"]),
         ("time.order=3", ["time.order", "[1, 2]"]),
         ("mesh.h_far=5e-7", ["mesh.h_far", "[mesh.h, min(W, L)/4]"]),
-        ("mesh.h_far=3e-6", ["mesh.core", "at least"]),
+        ("mesh.h_far=3e-6", ["mesh.core", "[R0 + 4 b + |z0|, min(W, L)/2 - 4 mesh.h]"]),
+        ("mesh.core=1.4e-5", ["mesh.core", "mesh.h_far > 0"]),
     ],
 )
 def test_bad_values_give_one_line_naming_the_key(override, words):

@@ -35,7 +35,7 @@ def test_parse_levels():
             parse_levels(bad)
 
 
-def test_two_level_ramp_end_to_end(tmp_path):
+def test_two_level_ramp_end_to_end(tmp_path, capsys):
     out = tmp_path / "ramp"
     assert main(["ramp", "cell-case2", "--E0", "0:1e4:1e4", *SETS, "--out", str(out), "--no-progress"]) == 0
     rows = _rows(out)
@@ -51,23 +51,10 @@ def test_two_level_ramp_end_to_end(tmp_path):
     # other levels on resume are refused
     assert main(["ramp", "cell-case2", "--E0", "0:2e4:1e4", *SETS, "--out", str(out), "--resume"]) == 2
     # so is another base config, naming the key
-    assert (
-        main(
-            [
-                "ramp",
-                "cell-case2",
-                "--E0",
-                "0:1e4:1e4",
-                *SETS,
-                "--set",
-                "membrane.k=2e-19",
-                "--out",
-                str(out),
-                "--resume",
-            ]
-        )
-        == 2
-    )
+    capsys.readouterr()
+    other = ["ramp", "cell-case2", "--E0", "0:1e4:1e4", *SETS, "--set", "membrane.k=2e-19", "--out", str(out)]
+    assert main([*other, "--resume"]) == 2
+    assert "membrane.k" in capsys.readouterr().err
 
 
 def test_ramp_written_before_a_parameter_existed_resumes(tmp_path):

@@ -62,14 +62,16 @@ def test_quick_target_end_to_end_and_resume_skips_it(tmp_path):
 def test_resumed_target_reports_the_runs_wall_time_over_every_invocation(tmp_path):
     out = tmp_path / "rep"
     reproduce("fig3", out, quick=True)
-    summary = json.loads((out / "fig3" / "runs" / "Case_I" / "summary.json").read_text())
+    path = out / "fig3" / "runs" / "Case_I" / "summary.json"
+    summary = json.loads(path.read_text())
+    summary["wall_time_s"] = 5000.0  # as if the run had taken long in an earlier invocation
+    path.write_text(json.dumps(summary))
     (out / "fig3" / "comparison.md").unlink()  # as if interrupted after the run, before the table
-    table = reproduce("fig3", out, quick=True, resume=True)[0].table
-    this_invocation = float(table.split("Wall time: ")[1].split()[0])
-    assert this_invocation < summary["wall_time_s"]  # the finished run is loaded, not rerun
-    assert f"over every invocation is {summary['wall_time_s']:.0f} s." in table
+    first = reproduce("fig3", out, quick=True, resume=True)[0]
+    assert float(first.table.split("Wall time: ")[1].split()[0]) < 5000.0  # the finished run is loaded, not rerun
+    assert "over every invocation is 5000 s." in first.table and first.wall_time_s == 5000.0
     again = reproduce("fig3", out, quick=True, resume=True)[0]  # skipped: its table is read back
-    assert again.wall_time_s == round(summary["wall_time_s"])
+    assert again.wall_time_s == 5000.0
 
 
 @pytest.mark.slow

@@ -8,13 +8,23 @@ unknowns (docs/performance.md, "graded mesh").
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from ngsolve import Mesh
 from ngsolve.meshes import MakeStructured2DMesh
 
-__all__ = ["BoxMesh", "AXIS", "ELECTRODES_AND_WALL", "GROWTH", "element_edge_z", "graded_nodes", "is_graded"]
+__all__ = [
+    "BoxMesh",
+    "AXIS",
+    "ELECTRODES_AND_WALL",
+    "GROWTH",
+    "core_edges",
+    "element_edge_z",
+    "graded_nodes",
+    "is_graded",
+]
 
 AXIS = "left"
 """Boundary r = 0: natural (symmetry) condition for every field."""
@@ -24,28 +34,39 @@ GROWTH = 1.25
 """Largest ratio of neighbouring element edges in the graded part of a mesh."""
 
 
+MIN_OUTER_EDGES = 3
+"""A graded axis needs room for at least this many edges of h beyond the core; otherwise it stays uniform."""
+
+
+def core_edges(h: float, core: float) -> int:
+    """Edges of h on [0, core], rounded up so that the meshed core is never smaller than ``core``."""
+    return max(1, math.ceil(core / h - 1e-9))
+
+
 def is_graded(length: float, h: float, core: float, h_far: float) -> bool:
     """Whether :func:`graded_nodes` grades [0, length] (else its nodes are uniform)."""
-    return h_far > h and core > 0.0 and max(1, round(core / h)) * h < length
+    return h_far > h and core > 0.0 and length - core_edges(h, core) * h >= MIN_OUTER_EDGES * h
 
 
 def graded_nodes(length: float, h: float, core: float = 0.0, h_far: float = 0.0) -> np.ndarray:
-    """Node coordinates on [0, length]: edges of exactly h on [0, n h] (n = round(core / h)), then edges
-    growing by GROWTH up to h_far, stretched slightly to end at ``length``.
+    """Node coordinates on [0, length]: edges of exactly h on [0, n h] (n = ceil(core / h)), then edges
+    growing geometrically by GROWTH, capped at h_far, all scaled by one factor f <= 1 to end at ``length``.
 
-    With ``h_far <= h``, ``core <= 0`` or n h >= length the nodes are uniform, about h apart (what the uniform
-    mesh has always used: round(length / h) edges). Any length unit.
+    Every outer edge is at most h_far, neighbouring outer edges differ by at most GROWTH, and the first outer
+    edge is at least 0.78 h (f >= S(m-1)/S(m) for the m edges used, with at least MIN_OUTER_EDGES h to fill),
+    so no ratio exceeds 1.27 either way (checked over random inputs in tests/test_mesh.py). Without
+    room for that (:func:`is_graded` false) the nodes are uniform, about h apart (round(length / h) edges, the
+    uniform mesh). Any length unit.
     """
     if not is_graded(length, h, core, h_far):
         return np.linspace(0.0, length, max(1, round(length / h)) + 1)
-    n_core = max(1, round(core / h))
-    core, edge = n_core * h, h
+    n_core = core_edges(h, core)
+    core = n_core * h
     outer: list[float] = []
-    while sum(outer) < length - core:
+    edge = h
+    while sum(outer) < length - core:  # the fewest capped geometric edges that reach the box
         edge = min(edge * GROWTH, h_far)
         outer.append(edge)
-    if len(outer) > 1 and sum(outer) - (length - core) > 0.5 * outer[-1]:
-        outer.pop()  # stretch the rest slightly rather than squeeze a sliver
     spacing = np.asarray(outer) * (length - core) / sum(outer)
     return np.concatenate([np.linspace(0.0, core, n_core + 1), core + np.cumsum(spacing)])
 

@@ -354,17 +354,19 @@ class Config:
             )
         if h > g.W / 4 or h > g.L / 4:
             raise ConfigError(f"mesh.h = {h:g} m must be at most a quarter of geometry.W and geometry.L")
-        m = self.mesh
+        m, half = self.mesh, min(g.W, g.L) / 2
         if m.h_far > 0.0:
-            if not h <= m.h_far <= min(g.W, g.L) / 4:
+            if not h <= m.h_far <= half / 2:
                 raise ConfigError(
-                    f"mesh.h_far = {m.h_far:g} m must lie in [mesh.h, min(W, L)/4] = [{h:g}, {min(g.W, g.L) / 4:g}] m"
+                    f"mesh.h_far = {m.h_far:g} m must lie in [mesh.h, min(W, L)/4] = [{h:g}, {half / 2:g}] m"
                 )
-            if m.core < reach * (1.0 - 1e-9):
+            if not reach * (1.0 - 1e-9) <= m.core <= half - 4.0 * h:
                 raise ConfigError(
-                    f"mesh.core = {m.core:g} m must hold the initial vesicle: allowed at least "
-                    f"R0 + 4 b + |z0| = {reach:g} m (with mesh.h_far > 0)"
+                    f"mesh.core = {m.core:g} m must hold the initial vesicle and leave room to grade: allowed "
+                    f"[R0 + 4 b + |z0|, min(W, L)/2 - 4 mesh.h] = [{reach:g}, {half - 4.0 * h:g}] m"
                 )
+        elif m.core > 0.0:
+            raise ConfigError(f"mesh.core = {m.core:g} m needs a graded mesh (mesh.h_far > 0); allowed 0 otherwise")
         t = self.time
         if not t.dt_min <= t.dt0 <= t.dt_max:
             raise ConfigError(

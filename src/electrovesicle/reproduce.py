@@ -155,6 +155,7 @@ def reproduce(
         text = f"## {target.name}: {target.title}\n\n{table}\nWall time: {wall:.0f} s ({mode}).\n"
         if resume and solver_wall > wall:  # runs continued from checkpoints of earlier invocations
             text += f"Resumed: the runs' solver wall time over every invocation is {solver_wall:.0f} s.\n"
+            wall = float(round(solver_wall))  # as _wall_from reads it back: every invocation reports the same
         if failed:
             text += "\n**FAILED**: at least one run stopped with a failure (see its summary.json).\n"
         atomic_write_text(table_path, text)

@@ -26,7 +26,7 @@ FIELD_STEPPING = ("time.dt0=1.0", "time.dt_min=1.0e-3")
 above all) are faster than the paper's 0.1 s floor on our meshes (docs/reproduction/README.md)."""
 GRADED_CELL = ("mesh.h_far=1.5e-6", "mesh.core=1.4e-5")
 """Ramps whose vesicle stays at the centre (e11 = 0): the paper's 0.75 um elements on r, |z| <= 14 um, growing to
-1.5 um beyond. Measured against the uniform paper mesh: Case I F_bm 4e-7, dp 1.3e-4, aspect 1e-7 apart; 41 % fewer
+1.5 um beyond. Measured against the uniform paper mesh: Case I F_bm 2.4e-7, dp 8.1e-5, aspect 7e-8 apart; 40 % fewer
 elements (docs/performance.md, graded mesh). Not for migrating vesicles, which leave the core."""
 QUICK_GRADED = ("mesh.h_far=4.0e-6",)
 """``--quick`` keeps those targets graded: 2 um elements on the core, growing to 4 um."""
