@@ -108,3 +108,17 @@ def test_a_state_loads_only_onto_the_same_nodes(tmp_path):
     with pytest.raises(ConfigError) as err:
         load_state_C(str(tmp_path / "a"), other)
     assert "\n" not in str(err.value) and "mesh nodes" in str(err.value)
+
+
+def test_core_watch_warns_once_when_the_membrane_nears_the_core_edge(caplog):
+    from types import SimpleNamespace
+
+    from electrovesicle.observers import CoreWatch
+
+    watch = CoreWatch(core=14e-6, gap=2e-6)
+    inside = SimpleNamespace(contour=np.array([[11.9e-6, 0.0], [0.0, 11.9e-6]]))
+    near = SimpleNamespace(contour=np.array([[12.5e-6, 0.0], [0.0, 9e-6]]))
+    with caplog.at_level("WARNING", logger="electrovesicle"):
+        assert watch.handle(None, inside) is None and not caplog.records
+        assert watch.handle(None, near) is None and watch.handle(None, near) is None
+    assert len(caplog.records) == 1 and "mesh.core" in caplog.records[0].getMessage()

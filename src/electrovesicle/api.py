@@ -7,8 +7,9 @@ from pathlib import Path
 from .checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint
 from .config_io import differing_keys, load_config
 from .driver import Result, simulate
+from .mesh import core_edges
 from .migration import BoxContactStop, SteadyMigrationStop
-from .observers import LogObserver, ProgressBar, SteadyStateStop
+from .observers import CoreWatch, LogObserver, ProgressBar, SteadyStateStop
 from .output import RunFolder, prepare_run_dir
 from .parameters import Config, ConfigError
 
@@ -59,6 +60,9 @@ def run(
         SteadyMigrationStop.from_config(cfg),
         LogObserver(),
     ]
+    if cfg.mesh.h_far > 0.0:  # graded: warn if the membrane leaves the core of edge h
+        core = core_edges(cfg.mesh.h, cfg.mesh.core) * cfg.mesh.h
+        observers.insert(1, CoreWatch(core, CONTACT_GAP_PER_B * cfg.phase_field.b))
     if progress:
         observers.append(ProgressBar())
     checkpoint = None

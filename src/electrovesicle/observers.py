@@ -5,11 +5,12 @@ from __future__ import annotations
 import logging
 from typing import Any
 
+import numpy as np
 from tqdm import tqdm
 
 from .observables import EV, Snapshot
 
-__all__ = ["LogObserver", "ProgressBar", "SteadyStateStop", "StopObserver"]
+__all__ = ["CoreWatch", "LogObserver", "ProgressBar", "SteadyStateStop", "StopObserver"]
 
 log = logging.getLogger("electrovesicle")
 
@@ -74,6 +75,36 @@ class ProgressBar:
 
     def finalize(self, context: Any, result: Any) -> None:
         self._bar.close()
+
+
+class CoreWatch(StopObserver):
+    """Warn once when the C = 0 contour comes within ``gap`` of the edge of a graded mesh's core.
+
+    Beyond the core the elements grow (``mesh.h_far``), so a membrane there is no longer resolved with
+    ``mesh.h``. Never stops the run; the warning names the distance, so the user can enlarge ``mesh.core``.
+
+    Args:
+        core: half-size of the meshed core (m; the rounded-up core of :func:`electrovesicle.mesh.core_edges`).
+        gap: the tanh tail to keep inside the core (m; 4 b, as the contact stop).
+    """
+
+    def __init__(self, core: float, gap: float) -> None:
+        self.core, self.gap = core, gap
+        self.warned = False
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        contour = snapshot.contour
+        if self.warned or not len(contour):
+            return None
+        reach = max(float(np.max(contour[:, 0])), float(np.max(np.abs(contour[:, 1]))))
+        if reach + self.gap > self.core:
+            self.warned = True
+            log.warning(
+                "the membrane reaches %.2f um, within 4 b of the graded mesh's core (%.2f um): enlarge mesh.core",
+                reach * 1e6,
+                self.core * 1e6,
+            )
+        return None
 
 
 class LogObserver:
