@@ -2,15 +2,21 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import ngsolve as ng
 import numpy as np
 import pytest
-from conftest import FIELD_OBSERVABLES
+from conftest import FIELD_OBSERVABLES, TINY
 
 from electrovesicle import load_preset, run
 from electrovesicle.config_io import apply_overrides
 from electrovesicle.mesh import GROWTH, BoxMesh, core_edges, element_edge_z, graded_nodes, is_graded
+from electrovesicle.observers import CoreWatch
+from electrovesicle.parameters import ConfigError
 from electrovesicle.potential import Conductivities, PotentialSolver
+from electrovesicle.problem import PhaseFieldProblem
+from electrovesicle.state_io import load_state_C
 
 
 def test_uniform_nodes_are_the_paper_mesh():
@@ -93,12 +99,6 @@ def test_graded_mesh_gives_the_uniform_mesh_equilibrium():
 def test_a_state_loads_only_onto_the_same_nodes(tmp_path):
     """``initial.from`` compares node coordinates: a graded mesh with another h_far but the same element counts
     is refused with a one-line error; the same mesh is accepted."""
-    from conftest import TINY
-
-    from electrovesicle.parameters import ConfigError
-    from electrovesicle.problem import PhaseFieldProblem
-    from electrovesicle.state_io import load_state_C
-
     graded = [*TINY, "mesh.h_far=4e-6", "mesh.core=1.4e-5"]
     run(apply_overrides(load_preset("cell"), graded), out=tmp_path / "a")
     same = PhaseFieldProblem(apply_overrides(load_preset("cell"), graded))
@@ -111,10 +111,6 @@ def test_a_state_loads_only_onto_the_same_nodes(tmp_path):
 
 
 def test_core_watch_warns_once_when_the_membrane_nears_the_core_edge(caplog):
-    from types import SimpleNamespace
-
-    from electrovesicle.observers import CoreWatch
-
     watch = CoreWatch(core=14e-6, gap=2e-6)
     inside = SimpleNamespace(contour=np.array([[11.9e-6, 0.0], [0.0, 11.9e-6]]))
     near = SimpleNamespace(contour=np.array([[12.5e-6, 0.0], [0.0, 9e-6]]))

@@ -24,6 +24,7 @@ __all__ = [
     "element_edge_z",
     "graded_nodes",
     "is_graded",
+    "uniform_edges",
 ]
 
 AXIS = "left"
@@ -36,6 +37,11 @@ GROWTH = 1.25
 
 MIN_OUTER_EDGES = 3
 """A graded axis needs room for at least this many edges of h beyond the core; otherwise it stays uniform."""
+
+
+def uniform_edges(length: float, h: float) -> int:
+    """Edges of about h on a uniform axis of ``length`` (the paper's mesh: 40 on the Cell box's 30 um)."""
+    return max(1, round(length / h))
 
 
 def core_edges(h: float, core: float) -> int:
@@ -59,7 +65,7 @@ def graded_nodes(length: float, h: float, core: float = 0.0, h_far: float = 0.0)
     uniform mesh). Any length unit.
     """
     if not is_graded(length, h, core, h_far):
-        return np.linspace(0.0, length, max(1, round(length / h)) + 1)
+        return np.linspace(0.0, length, uniform_edges(length, h) + 1)
     n_core = core_edges(h, core)
     core = n_core * h
     outer: list[float] = []
@@ -96,7 +102,7 @@ class BoxMesh:
     def z_nodes(self) -> np.ndarray:
         hh = self.half_height
         if not is_graded(hh, self.h, self.core, self.h_far):  # uniform: one spacing over the full height
-            return np.linspace(-hh, hh, max(1, round(2.0 * hh / self.h)) + 1)
+            return np.linspace(-hh, hh, uniform_edges(2.0 * hh, self.h) + 1)
         upper = graded_nodes(hh, self.h, self.core, self.h_far)
         return np.concatenate([-upper[:0:-1], upper])
 
@@ -116,13 +122,13 @@ class BoxMesh:
     @property
     def fine_edge_z(self) -> float:
         """Axial element edge where the vesicle is (the core of a graded mesh)."""
-        z = self.z_nodes
-        return float(z[len(z) // 2 + 1] - z[len(z) // 2]) if self.graded else float(z[1] - z[0])
+        if self.graded:  # the core's edges are exactly h
+            return self.h
+        return 2.0 * self.half_height / uniform_edges(2.0 * self.half_height, self.h)
 
     def sample_axes(self, per_element: int) -> tuple[np.ndarray, np.ndarray]:
         """Regular r and z sample points, ``per_element`` per fine element edge, over the whole box."""
-        nr = max(1, round(self.half_width / self.h))
-        nz = max(1, round(2.0 * self.half_height / self.h))
+        nr, nz = uniform_edges(self.half_width, self.h), uniform_edges(2.0 * self.half_height, self.h)
         return (
             np.linspace(0.0, self.half_width, per_element * nr + 1),
             np.linspace(-self.half_height, self.half_height, per_element * nz + 1),

@@ -71,6 +71,11 @@ def _run_once(config: Config, folder: Path, resume: bool, progress: bool) -> dic
     return {**result.summary, "_history0": result.history[0] if result.history else {}}
 
 
+def _solver_wall(summaries: list[dict[str, Any]]) -> float:
+    """The runs' own solver wall time, s, summed (each carried over its resumes)."""
+    return sum(float(s.get("wall_time_s", 0.0)) for s in summaries)
+
+
 def _reproduce_target(
     target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str
 ) -> tuple[str, bool, float]:
@@ -90,8 +95,7 @@ def _reproduce_target(
         failed = len(result.summaries) < len(levels) or any(
             str(s.get("status", "")).startswith("failed") for s in result.summaries
         )
-        solver_wall = sum(float(s.get("wall_time_s", 0.0)) for s in result.summaries)
-        return ramp_table(target, result.levels, result.summaries, classes), failed, solver_wall
+        return ramp_table(target, result.levels, result.summaries, classes), failed, _solver_wall(result.summaries)
     summaries, folders, labels = [], [], []
     for i, variant in enumerate(target.variants):
         quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None
@@ -105,8 +109,7 @@ def _reproduce_target(
     if histories.is_file():  # the paper's panels (b)-(g): energies, A, V, dp, gamma over time
         shutil.copyfile(histories, out / f"{target.name}_histories.png")
     failed = any(str(s.get("status", "")).startswith("failed") for s in summaries)
-    solver_wall = sum(float(s.get("wall_time_s", 0.0)) for s in summaries)
-    return run_table(target, summaries), failed, solver_wall
+    return run_table(target, summaries), failed, _solver_wall(summaries)
 
 
 def reproduce(

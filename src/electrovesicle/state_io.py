@@ -58,7 +58,7 @@ def load_state_C(run_dir: str, problem: PhaseFieldProblem) -> np.ndarray:
                 np.array(f["z_nodes_um"]), box.z_nodes
             )
         elif same:  # written before 0.5, always on a uniform mesh
-            same = not box.graded and box.nr == round(box.half_width / box.h)
+            same = not box.graded
         if not same:
             raise ConfigError(
                 f"initial.from = {run_dir!r}: that run used another mesh or box; "
