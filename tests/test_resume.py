@@ -12,6 +12,7 @@ import sys
 import time
 from pathlib import Path
 
+import h5py
 import numpy as np
 import pytest
 from conftest import TINY
@@ -101,3 +102,20 @@ def test_resume_of_finished_run_changes_nothing(tmp_path, reference):
     assert {k: v for k, v in after.items() if k not in EXCLUDED} == {
         k: v for k, v in before.items() if k not in EXCLUDED
     }
+
+
+def test_checkpoint_keeps_the_controller_memory_and_reads_older_files(tmp_path):
+    from electrovesicle.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
+    from electrovesicle.driver import RunStats
+    from electrovesicle.stepper import SolverState
+
+    state = SolverState(2.0, np.arange(4.0), ((1.0, np.ones(4)),))
+    history = [{"time_s": 0.0, "dt_s": 0.0}, {"time_s": 2.0, "dt_s": 1.0}]
+    checkpoint = Checkpoint(state, 1.5, 3.0, 4.0, RunStats(steps=2), history, "", controller_memory=(1.0, 7.5))
+    path = tmp_path / "checkpoint.h5"
+    save_checkpoint(path, checkpoint)
+    assert load_checkpoint(path).controller_memory == (1.0, 7.5)
+    with h5py.File(path, "a") as f:  # a checkpoint written before the predictive controller existed
+        del f.attrs["controller_memory"]
+    older = load_checkpoint(path)
+    assert older.controller_memory == () and older.next_dt == 1.5 and older.stats.steps == 2

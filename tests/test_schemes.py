@@ -24,8 +24,14 @@ def test_extrapolation_is_exact_for_quadratics():
     assert np.array_equal(extrapolate([1.0], [np.array([7.0])], 5.0), [7.0])
 
 
+def _controller(predictive: bool) -> ErrorController:
+    return ErrorController(
+        rtol=1e-3, safety=0.9, max_growth=2.0, shrink=0.8, dt_min=0.1, dt_max=100.0, predictive=predictive
+    )
+
+
 def test_error_controller_rules():
-    ctl = ErrorController(rtol=1e-3, safety=0.9, max_growth=2.0, shrink=0.8, dt_min=0.1, dt_max=100.0)
+    ctl = _controller(predictive=False)
     reject = ctl.decide(8e-3, 10.0, order=2)
     assert not reject.accept and reject.next_dt == pytest.approx(10.0 * 0.9 * (1 / 8) ** (1 / 3))
     assert ctl.decide(1.0, 10.0, order=2).next_dt == pytest.approx(10.0 * ErrorController.MIN_FACTOR)
@@ -36,6 +42,30 @@ def test_error_controller_rules():
     assert not ctl.decide(float("nan"), 10.0).accept
 
 
+def test_predictive_controller_takes_the_smaller_proposal_and_survives_a_checkpoint():
+    elementary, predictive = _controller(False), _controller(True)
+    for ctl in (elementary, predictive):  # the first accepted step: both rules agree
+        assert ctl.decide(1e-4, 10.0, order=2).next_dt == pytest.approx(10.0 * 0.9 * 10 ** (1 / 3))
+    dt = 10.0 * 0.9 * 10 ** (1 / 3)
+    # the error grows ninefold: Gustafsson's proposal (smaller) is taken
+    gustafsson = dt * 0.9 * (dt / 10.0) * ((1 / 0.9) ** 2 / 10.0) ** (1 / 3)
+    restored = _controller(True)
+    restored.restore(predictive.memory())
+    assert predictive.decide(9e-4, dt, order=2).next_dt == pytest.approx(gustafsson)
+    assert restored.decide(9e-4, dt, order=2).next_dt == pytest.approx(gustafsson)
+    assert elementary.decide(9e-4, dt, order=2).next_dt == pytest.approx(dt * 0.9 * (1 / 0.9) ** (1 / 3))
+    assert gustafsson < dt * 0.9 * (1 / 0.9) ** (1 / 3)
+    # a falling error: the elementary proposal (capped at max_growth) is the smaller one
+    ctl = _controller(True)
+    ctl.decide(9e-4, 10.0, order=2)
+    assert ctl.decide(1e-5, 10.0, order=2).next_dt == pytest.approx(20.0)
+    # a rejection in between leaves the memory of the last accepted step (RADAU5)
+    memory = ctl.memory()
+    assert not ctl.decide(5e-3, 20.0, order=2).accept
+    assert ctl.memory() == memory and len(memory) == 2
+    assert _controller(True).memory() == ()
+
+
 def test_schemes_map_to_their_parts(tiny_config):
     for scheme, estimate, every_iteration in (("reference", "paper", True), ("paper", "paper", False)):
         problem = PhaseFieldProblem(apply_overrides(tiny_config, [f"time.scheme={scheme}"]))
@@ -43,7 +73,9 @@ def test_schemes_map_to_their_parts(tiny_config):
         assert stepper.estimate == estimate and stepper.jacobian.policy.every_iteration == every_iteration
     stepper, controller = make_scheme(PhaseFieldProblem(tiny_config))
     assert stepper.estimate == "predictor" and not stepper.jacobian.policy.per_solve
-    assert isinstance(controller, ErrorController)
+    assert isinstance(controller, ErrorController) and controller.predictive
+    _, controller = make_scheme(PhaseFieldProblem(apply_overrides(tiny_config, ["time.step_controller=elementary"])))
+    assert isinstance(controller, ErrorController) and not controller.predictive
     assert resolve_solver("auto") == available_solvers()[0]
 
 

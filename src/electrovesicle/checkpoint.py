@@ -1,6 +1,6 @@
 """Checkpoints: everything a run needs to continue exactly where it was (HDF5, written atomically).
 
-A checkpoint holds the accepted state and the BDF history, the controller's next step, the
+A checkpoint holds the accepted state and the BDF history, the controller's next step and memory, the
 constraint targets, the run counters and the whole history so far. Resuming from it reproduces the
 uninterrupted run step for step (the arithmetic is the same), so the summaries agree to round-off.
 """
@@ -34,6 +34,7 @@ class Checkpoint:
     stats: RunStats
     history: list[dict[str, float]]
     status: str  # "" while running; the stop reason if the run had decided to stop
+    controller_memory: tuple[float, ...] = ()  # step controller state (controller.memory); () in older files
 
 
 def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
@@ -46,6 +47,7 @@ def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
         f.attrs["target_volume"] = checkpoint.target_volume
         f.attrs["target_area"] = checkpoint.target_area
         f.attrs["status"] = checkpoint.status
+        f.attrs["controller_memory"] = np.array(checkpoint.controller_memory, dtype=float)
         f["u"] = checkpoint.state.u
         for i, (t, u) in enumerate(checkpoint.state.previous):
             f[f"previous/{i}"] = u
@@ -84,6 +86,7 @@ def load_checkpoint(path: Path) -> Checkpoint:
             stats=stats,
             history=history,
             status=str(f.attrs["status"]),
+            controller_memory=tuple(float(x) for x in f.attrs.get("controller_memory", ())),
         )
 
 
@@ -111,6 +114,7 @@ class Checkpointer:
                 stats=dataclasses.replace(context.stats),
                 history=context.history,
                 status=context.status if status is None else status,
+                controller_memory=context.controller_memory,
             ),
         )
 
@@ -122,7 +126,9 @@ class Checkpointer:
         if context.stats.steps % self.every == 0 or context.status:
             self._save(context)
             # a resumed run starts without a kept factorization: drop it here too, so that the uninterrupted
-            # and the resumed run compute the same iterates (fast scheme, linear_solver.JacobianCache)
+            # and the resumed run factor the same Jacobian (fast scheme, linear_solver.JacobianCache). PARDISO's
+            # symbolic analysis is kept: the resumed run's fresh analysis of that same matrix changes only the
+            # round-off of its factors (a new analysis at each checkpoint cost 7 % of a field ramp, 0.6)
             if context.solver_reset is not None:
                 context.solver_reset()
         return None

@@ -31,6 +31,13 @@ class PaperController:
     dt_min: float
     dt_max: float
 
+    def memory(self) -> tuple[float, ...]:
+        """What a checkpoint must keep for the next decision to be the same after a resume (nothing)."""
+        return ()
+
+    def restore(self, memory: tuple[float, ...]) -> None:
+        """Inverse of :meth:`memory`."""
+
     def decide(self, error: float, dt: float, converged: bool = True, order: int = 1) -> Decision:
         if not converged or not error <= self.rtol:
             return Decision(False, dt * self.shrink)
@@ -51,6 +58,13 @@ class ErrorController:
     k = log(err_1 / err_2) / log(dt_1 / dt_2), and that value (clamped to [MIN_POWER, q + 1]) replaces
     q + 1. In the initial layer of a run the error falls only as dt^0.4-0.6, so the asymptotic power
     asks for one rejection after another (7 in a row on Case I; docs/performance.md).
+
+    With ``predictive`` (Gustafsson's predictive controller as in RADAU5, Hairer & Wanner IV.8), every
+    accepted step after the first also proposes ``dt * safety * (dt / dt_prev) * (rtol / error)^(1/k) *
+    (error_prev / error)^(1/k)``, with dt_prev and error_prev those of the previous accepted step (rejections
+    in between leave them, as in RADAU5), and the smaller of the two proposals is taken: where
+    the error grows from step to step the step stops growing before the error test fails, which halves the
+    rejections of the field ramps (docs/performance.md, 0.6).
     """
 
     rtol: float
@@ -59,9 +73,13 @@ class ErrorController:
     shrink: float
     dt_min: float
     dt_max: float
+    predictive: bool = True
     MIN_FACTOR = 0.2
     MIN_POWER = 0.25
+    MIN_PREVIOUS_ERROR = 1e-2
+    """error_prev / rtol is floored at this (RADAU5's value), so a very accurate step does not block growth."""
     _rejected: list[tuple[float, float]] = field(default_factory=list, repr=False, compare=False)
+    _accepted: tuple[float, float] | None = field(default=None, repr=False, compare=False)
 
     def decide(self, error: float, dt: float, converged: bool = True, order: int = 1) -> Decision:
         if not converged or not np.isfinite(error):
@@ -74,8 +92,25 @@ class ErrorController:
             factor = self.safety * (self.rtol / error) ** (1.0 / power)
             return Decision(False, dt * max(self.MIN_FACTOR, min(factor, self.safety)))
         self._rejected.clear()
-        factor = self.safety * (self.rtol / max(error, 1e-300)) ** (1.0 / power)
-        return Decision(True, min(dt * min(factor, self.max_growth), self.dt_max))
+        ratio = self.rtol / max(error, 1e-300)
+        factor = min(self.safety * ratio ** (1.0 / power), self.max_growth)
+        if self.predictive and self._accepted is not None:
+            dt_previous, ratio_previous = self._accepted
+            predicted = self.safety * (dt / dt_previous) * (ratio * ratio / ratio_previous) ** (1.0 / power)
+            factor = min(factor, max(predicted, self.MIN_FACTOR))
+        self._accepted = (dt, 1.0 / max(1.0 / ratio, self.MIN_PREVIOUS_ERROR))
+        return Decision(True, min(dt * factor, self.dt_max))
+
+    def memory(self) -> tuple[float, ...]:
+        """(dt, rtol / error) of the last accepted step, which the predictive proposal needs; () before it.
+
+        Checkpoints are written after accepted steps, when the rejection memory is empty.
+        """
+        return self._accepted or ()
+
+    def restore(self, memory: tuple[float, ...]) -> None:
+        """Inverse of :meth:`memory`."""
+        self._accepted = (float(memory[0]), float(memory[1])) if len(memory) == 2 else None
 
     def _observed_power(self, dt: float, error: float, asymptotic: float) -> float:
         """k of err ~ dt^k from the previous rejection of this step, or ``asymptotic`` if none fits."""

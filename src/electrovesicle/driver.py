@@ -67,6 +67,7 @@ class Context:
     resumed: bool = False  # True when the run continues from a checkpoint
     status: str = ""  # set as soon as an observer asks to stop
     solver_reset: Callable[[], None] | None = None  # drops the stepper's kept factorization (checkpoints)
+    controller_memory: tuple[float, ...] = ()  # the step controller's state after the last accepted step
 
 
 @dataclass
@@ -119,7 +120,8 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
     newton_tol = min(tc.fast_newton_tol, FAST_NEWTON_FRACTION * tc.rtol)  # below the local error test
     fast_args = (problem, tc.order, newton_tol, tc.newton_max_iter, tc.shrink)
     stepper = BDFStepper(*fast_args, "predictor", RefreshPolicy(per_solve=False, contraction=FAST_CONTRACTION), solver)
-    return stepper, ErrorController(tc.rtol, tc.safety, tc.max_growth, tc.shrink, nd.dt_min, nd.dt_max)
+    predictive = tc.step_controller == "predictive"
+    return stepper, ErrorController(tc.rtol, tc.safety, tc.max_growth, tc.shrink, nd.dt_min, nd.dt_max, predictive)
 
 
 def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpoint | None = None) -> Result:
@@ -160,7 +162,10 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         snapshot = observe(problem, state.u)
     wall_before = stats.wall_time_s
     stepper, controller = make_scheme(problem)
-    context.solver_reset = stepper.jacobian.reset
+    context.solver_reset = stepper.jacobian.invalidate
+    if resume is not None:
+        controller.restore(resume.controller_memory)
+        context.controller_memory = resume.controller_memory
     for obs in observers:
         obs.initialize(context)
     status, converged = "", False
@@ -195,6 +200,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
             dt = decision.next_dt
             snapshot = observe(problem, state.u)
             context.state, context.dt, context.next_dt = state, attempt * tau, dt
+            context.controller_memory = controller.memory()
             stats.wall_time_s = wall_before + time.perf_counter() - start
             record = _record(snapshot, state.t * tau, attempt * tau, stats, outcome.newton_iterations)
             context.history.append(record)

@@ -57,6 +57,8 @@ PARDISO_TYPE = "electrovesicle_pardiso"
 def _register_pardiso() -> bool:
     """Register :data:`PARDISO_TYPE`: NGSolve's MKL PARDISO wrapper with iterative refinement off.
 
+    Also switches off scaling and weighted matching (``iparm[10]``, ``iparm[12]``), see ``_call_pardiso``.
+
     NGSolve 6.2 sets ``iparm[7] = 16`` (up to 16 refinement steps per solve, after the caller's ``params``,
     so they cannot override it). On the 26k-DOF Case I Jacobian each solve then costs 0.040 s instead of
     0.0042 s, for the same relative residual (1.3e-14 vs 1.1e-14, docs/performance.md). Newton corrects any
@@ -71,6 +73,16 @@ def _register_pardiso() -> bool:
         def __init__(self, *args: Any, **kwargs: Any) -> None:
             super().__init__(*args, **kwargs)
             self._params[7] = 0  # max iterative refinement steps
+
+        def _call_pardiso(self, phase: int) -> None:
+            # no scaling and no weighted matching (0.6; NGSolve's Analyze sets iparm[12] = 1 for unsymmetric
+            # matrices just before it calls PARDISO, so they are switched off here): the symbolic analysis then
+            # depends on the sparsity pattern only, and a kept analysis and a fresh one factor the same matrix
+            # bit for bit (resume). Measured in docs/performance.md (0.6): analysis 0.35 -> 0.24 s, numerical
+            # refactorization -20 %, no perturbed pivots, relative residual 4.1e-15 (5.6e-14 before).
+            self._params[10] = 0
+            self._params[12] = 0
+            super()._call_pardiso(phase)
 
     ng.la.RegisterInverseType(PARDISO_TYPE, _Pardiso)
     return True

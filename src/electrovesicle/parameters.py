@@ -286,6 +286,13 @@ class TimeControl(_Section):
     shrink: float = _p(0.8, "-", "paper rule: step reduction after a rejection (and the comparison step)", lo=0, hi=1.0)
     safety: float = _p(0.9, "-", "fast scheme: next dt = dt * safety * (rtol / error)^(1/(order+1))", lo=0, hi=1.0)
     max_growth: float = _p(2.0, "-", "fast scheme: largest step growth factor per step", lo=1.0)
+    step_controller: str = _p(
+        "predictive",
+        "-",
+        "fast scheme: predictive (the smaller of the elementary proposal and Gustafsson's, which also uses the "
+        "previous accepted step, as in RADAU5) or elementary",
+        choices=("predictive", "elementary"),
+    )
     newton_tol: float = _p(
         1.0e-9, "-", "reference and paper schemes: Newton stops when max |update| of C is below", lo=0
     )

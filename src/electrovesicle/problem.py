@@ -22,7 +22,7 @@ from .maxwell_coupling import MaxwellCoupling
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .parameters import Config
 from .potential import Conductivities, PotentialSolver, transmembrane_voltages
-from .quadrature import conduction_measure, constraint_measure, energy_measure
+from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
 from .scaling import Dimensionless, Scales
 
 __all__ = ["PhaseFieldProblem", "Functionals"]
@@ -94,6 +94,15 @@ class PhaseFieldProblem:
     def integrate(self, integrand: ng.CoefficientFunction) -> float:
         """Integral over the half plane (no 2 pi) with the forms' quadrature rule."""
         return float(ng.Integrate(integrand * self.dx, self.mesh))
+
+    def integrate_many(self, integrands: list[ng.CoefficientFunction]) -> list[float]:
+        """:meth:`integrate` of several integrands in one pass over the mesh (shared subexpressions once).
+
+        ``Integrate`` takes no measure for a vector integrand; ``order=ENERGY_ORDER`` selects the same Gauss
+        rule (the functionals agree bitwise with one ``integrate`` each, 0.6).
+        """
+        values = ng.Integrate(ng.CoefficientFunction(tuple(integrands)), self.mesh, order=ENERGY_ORDER)
+        return [float(v) for v in values]
 
     @property
     def target_volume(self) -> float:
@@ -254,9 +263,9 @@ class PhaseFieldProblem:
         energies = {"bending": forms.bending_energy_density(P, 1.0, nd.b)}
         if self.electric is not None:
             energies = self.electric.energies(C, P, ng.grad(C), ng.grad(self.solution.components[4]))
-        value = {key: self.integrate(density * weight) * s.energy for key, density in energies.items()}
-        area = self.integrate(forms.area_density(ng.grad(C), nd.b) * weight)
-        volume = self.integrate(forms.volume_density(C) * weight)
+        densities = [*energies.values(), forms.area_density(ng.grad(C), nd.b), forms.volume_density(C)]
+        *energy_values, area, volume = self.integrate_many([density * weight for density in densities])
+        value = {key: energy * s.energy for key, energy in zip(energies, energy_values, strict=True)}
         _, _, dp, gam = self.split(u)
         return Functionals(
             bending_energy=value["bending"],
