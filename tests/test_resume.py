@@ -119,3 +119,25 @@ def test_checkpoint_keeps_the_controller_memory_and_reads_older_files(tmp_path):
         del f.attrs["controller_memory"]
     older = load_checkpoint(path)
     assert older.controller_memory == () and older.next_dt == 1.5 and older.stats.steps == 2
+
+
+def test_resume_uses_the_checkpointed_controller_memory(tiny_config):
+    """A memory whose previous step was 1e6 times longer makes the predictive proposal bind (MIN_FACTOR)."""
+    import dataclasses
+
+    from electrovesicle.checkpoint import Checkpoint
+    from electrovesicle.controller import ErrorController
+    from electrovesicle.driver import simulate
+
+    first = simulate(tiny_config)
+    tau = first.problem.scales.time
+    last_dt = first.history[-1]["dt_s"] / tau
+    checkpoint = Checkpoint(
+        first.state, last_dt, first.problem.target_volume, first.problem.target_area,
+        dataclasses.replace(first.stats), list(first.history), "", controller_memory=(1e6 * last_dt, 1.0),
+    )  # fmt: skip
+    longer = dataclasses.replace(tiny_config, time=dataclasses.replace(tiny_config.time, t_end=40.0))
+    resumed = simulate(longer, resume=checkpoint)
+    new_rows = resumed.history[len(first.history) :]
+    assert resumed.stats.rejected_steps == first.stats.rejected_steps  # both steps accepted at once
+    assert new_rows[1]["dt_s"] == pytest.approx(ErrorController.MIN_FACTOR * new_rows[0]["dt_s"], rel=1e-12)

@@ -127,8 +127,9 @@ class Checkpointer:
             self._save(context)
             # a resumed run starts without a kept factorization: drop it here too, so that the uninterrupted
             # and the resumed run factor the same Jacobian (fast scheme, linear_solver.JacobianCache). PARDISO's
-            # symbolic analysis is kept: the resumed run's fresh analysis of that same matrix changes only the
-            # round-off of its factors (a new analysis at each checkpoint cost 7 % of a field ramp, 0.6)
+            # symbolic analysis is kept: it depends on the sparsity pattern only (linear_solver._register_pardiso),
+            # so the resumed run's fresh analysis gives the same factors (a new analysis at each checkpoint cost
+            # 7 % of a field ramp, docs/performance.md 0.6)
             if context.solver_reset is not None:
                 context.solver_reset()
         return None

@@ -62,9 +62,9 @@ class ErrorController:
     With ``predictive`` (Gustafsson's predictive controller as in RADAU5, Hairer & Wanner IV.8), every
     accepted step after the first also proposes ``dt * safety * (dt / dt_prev) * (rtol / error)^(1/k) *
     (error_prev / error)^(1/k)``, with dt_prev and error_prev those of the previous accepted step (rejections
-    in between leave them, as in RADAU5), and the smaller of the two proposals is taken: where
-    the error grows from step to step the step stops growing before the error test fails, which halves the
-    rejections of the field ramps (docs/performance.md, 0.6).
+    in between leave them, as in RADAU5), and the smaller of the two proposals is taken. Where the error
+    grows from step to step, the step stops growing before the error test fails; this removes 45 % of the
+    rejections of the fig6 ramp (docs/performance.md, 0.6).
     """
 
     rtol: float

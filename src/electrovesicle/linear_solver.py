@@ -78,8 +78,9 @@ def _register_pardiso() -> bool:
             # no scaling and no weighted matching (0.6; NGSolve's Analyze sets iparm[12] = 1 for unsymmetric
             # matrices just before it calls PARDISO, so they are switched off here): the symbolic analysis then
             # depends on the sparsity pattern only, and a kept analysis and a fresh one factor the same matrix
-            # bit for bit (resume). Measured in docs/performance.md (0.6): analysis 0.35 -> 0.24 s, numerical
-            # refactorization -20 %, no perturbed pivots, relative residual 4.1e-15 (5.6e-14 before).
+            # bit for bit (resume). Measured in docs/performance.md (0.6) on a fig6 Jacobian: analysis and
+            # factorization 0.41-0.48 -> 0.23-0.25 s, refactorization 0.079 -> 0.055 s, no perturbed pivots,
+            # relative residual 4.1e-15 (5.6e-14 before).
             self._params[10] = 0
             self._params[12] = 0
             super()._call_pardiso(phase)
