@@ -114,7 +114,7 @@ class Checkpointer:
                 stats=dataclasses.replace(context.stats),
                 history=context.history,
                 status=context.status if status is None else status,
-                controller_memory=context.controller_memory,
+                controller_memory=context.controller_memory() if context.controller_memory is not None else (),
             ),
         )
 

@@ -67,7 +67,7 @@ class Context:
     resumed: bool = False  # True when the run continues from a checkpoint
     status: str = ""  # set as soon as an observer asks to stop
     solver_reset: Callable[[], None] | None = None  # drops the stepper's kept factorization (checkpoints)
-    controller_memory: tuple[float, ...] = ()  # the step controller's state after the last accepted step
+    controller_memory: Callable[[], tuple[float, ...]] | None = None  # the step controller's state (checkpoints)
 
 
 @dataclass
@@ -162,10 +162,9 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         snapshot = observe(problem, state.u)
     wall_before = stats.wall_time_s
     stepper, controller = make_scheme(problem)
-    context.solver_reset = stepper.jacobian.invalidate
+    context.solver_reset, context.controller_memory = stepper.jacobian.invalidate, controller.memory
     if resume is not None:
         controller.restore(resume.controller_memory)
-        context.controller_memory = resume.controller_memory
     for obs in observers:
         obs.initialize(context)
     status, converged = "", False
@@ -200,7 +199,6 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
             dt = decision.next_dt
             snapshot = observe(problem, state.u)
             context.state, context.dt, context.next_dt = state, attempt * tau, dt
-            context.controller_memory = controller.memory()
             stats.wall_time_s = wall_before + time.perf_counter() - start
             record = _record(snapshot, state.t * tau, attempt * tau, stats, outcome.newton_iterations)
             context.history.append(record)
