@@ -4,7 +4,7 @@ Model: "A phase field method for simulating morphological evolution of vesicles 
 fields" (see docs/model.md). SI units at every public interface.
 """
 
-__version__ = "0.6.0"
+__version__ = "0.7.0"
 
 from .api import run  # noqa: E402
 from .config_io import load_config, load_preset  # noqa: E402

@@ -56,7 +56,7 @@ def run(
     geometry = cfg.geometry
     observers: list[object] = [  # contact first: a run touching the box is never reported converged
         BoxContactStop(geometry.W / 2, geometry.L / 2, CONTACT_GAP_PER_B * cfg.phase_field.b),
-        SteadyStateStop(cfg.time.equilibrium_tol),
+        SteadyStateStop.from_config(cfg),
         SteadyMigrationStop.from_config(cfg),
         LogObserver(),
     ]

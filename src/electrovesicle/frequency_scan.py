@@ -89,7 +89,7 @@ def _relax(config: Config, method: str) -> tuple[str, str, dict[str, float]]:
     from .driver import simulate
     from .observers import SteadyStateStop
 
-    result = simulate(config, [SteadyStateStop(config.time.equilibrium_tol)])
+    result = simulate(config, [SteadyStateStop.from_config(config)])
     return result.status, result.snapshot.shape_class, result.history[-1]
 
 

@@ -28,20 +28,46 @@ class StopObserver:
 class SteadyStateStop(StopObserver):
     """Stop when |dF_bm/dt| / |F_bm| < tol (1/s) on ``patience`` consecutive accepted steps.
 
+    With ``multiplier_tol`` > 0 the same steps must also have |d(dp)/dt| / pressure_scale and
+    |d(gamma)/dt| / tension_scale below it (1/s): the multipliers relax more slowly than F_bm, which is quadratic
+    in the distance to equilibrium (docs/decisions.md, Equilibrium).
     Stateless: it reads the history, so a resumed run decides exactly as an uninterrupted one.
 
     Args:
         tol: relative energy change per unit time, 1/s (``time.equilibrium_tol``).
         patience: consecutive steps that must satisfy it.
+        multiplier_tol: multiplier rate bound, 1/s (``time.multiplier_rate_tol``; 0 switches it off).
+        pressure_scale: unit of the osmotic pressure in that bound, Pa (k / R0^3).
+        tension_scale: unit of the surface tension in that bound, N/m (k / R0^2).
     """
 
-    def __init__(self, tol: float, patience: int = 3) -> None:
+    def __init__(
+        self,
+        tol: float,
+        patience: int = 3,
+        multiplier_tol: float = 0.0,
+        pressure_scale: float = 1.0,
+        tension_scale: float = 1.0,
+    ) -> None:
         self.tol = tol
         self.patience = patience
+        self.multiplier_tol = multiplier_tol
+        self.scales = (("osmotic_pressure_Pa", pressure_scale), ("surface_tension_N_per_m", tension_scale))
+
+    @classmethod
+    def from_config(cls, config: Any) -> SteadyStateStop:
+        """The stop of ``config.time`` (scales k / R0^3 and k / R0^2 from the membrane and geometry)."""
+        k, R0 = config.membrane.k, config.geometry.R0
+        return cls(config.time.equilibrium_tol, 3, config.time.multiplier_rate_tol, k / R0**3, k / R0**2)
 
     def _quiet(self, old: dict[str, float], new: dict[str, float]) -> bool:
         e_new, e_old = new["bending_energy_J"], old["bending_energy_J"]
-        return abs(e_new - e_old) < self.tol * max(abs(e_new), 1e-300) * new["dt_s"]
+        if not abs(e_new - e_old) < self.tol * max(abs(e_new), 1e-300) * new["dt_s"]:
+            return False
+        if self.multiplier_tol <= 0.0:
+            return True
+        bound = self.multiplier_tol * new["dt_s"]
+        return all(abs(new[key] - old[key]) < bound * scale for key, scale in self.scales)
 
     def handle(self, context: Any, snapshot: Snapshot) -> str | None:
         rows = context.history[-(self.patience + 1) :]

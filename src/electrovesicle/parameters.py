@@ -253,6 +253,13 @@ class TimeControl(_Section):
     dt_max: float = _p(100.0, "s", "largest step", lo=0)
     t_end: float = _p(2.0e4, "s", "end time if no stop (equilibrium, steady migration, contact) comes first", lo=0)
     equilibrium_tol: float = _p(1.0e-7, "1/s", "stop when |dF/dt| / |F| falls below this", lo=0)
+    multiplier_rate_tol: float = _p(
+        0.0,
+        "1/s",
+        "equilibrium also needs |d(dp)/dt| R0^3/k and |d(gamma)/dt| R0^2/k below this on the same steps (0: off)",
+        lo=0,
+        lo_open=False,
+    )
     migration_tol: float = _p(
         1.0e-2,
         "-",
