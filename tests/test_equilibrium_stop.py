@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-import pytest
 from conftest import COARSE
 
 from electrovesicle import load_preset
@@ -69,10 +68,8 @@ def test_from_config_reads_the_tolerance_and_the_bending_scales():
     k, radius = cfg.membrane.k, cfg.geometry.R0
     assert stop.tol == cfg.time.equilibrium_tol
     assert stop.multiplier_tol == 1e-8
-    assert dict(stop.scales) == {
-        "osmotic_pressure_Pa": pytest.approx(k / radius**3, rel=1e-15),
-        "surface_tension_N_per_m": pytest.approx(k / radius**2, rel=1e-15),
-    }
+    assert dict(stop.scales) == {"osmotic_pressure_Pa": k / radius**3, "surface_tension_N_per_m": k / radius**2}
+    assert stop.patience == 3
     assert SteadyStateStop.from_config(load_preset("cell-case1")).multiplier_tol == 0.0  # off by default
 
 

@@ -58,7 +58,10 @@ class SteadyStateStop(StopObserver):
     def from_config(cls, config: Any) -> SteadyStateStop:
         """The stop of ``config.time`` (scales k / R0^3 and k / R0^2 from the membrane and geometry)."""
         k, R0 = config.membrane.k, config.geometry.R0
-        return cls(config.time.equilibrium_tol, 3, config.time.multiplier_rate_tol, k / R0**3, k / R0**2)
+        t = config.time
+        return cls(
+            t.equilibrium_tol, multiplier_tol=t.multiplier_rate_tol, pressure_scale=k / R0**3, tension_scale=k / R0**2
+        )
 
     def _quiet(self, old: dict[str, float], new: dict[str, float]) -> bool:
         e_new, e_old = new["bending_energy_J"], old["bending_energy_J"]
