@@ -19,7 +19,7 @@ import time
 import numpy as np
 
 import electrovesicle as ev
-from electrovesicle.config_io import apply_overrides
+from electrovesicle.model.config_io import apply_overrides
 
 COMPARED = (
     "bending_energy_J",

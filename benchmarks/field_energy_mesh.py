@@ -13,9 +13,9 @@ import json
 import time
 
 from electrovesicle import load_preset
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.problem import PhaseFieldProblem
-from electrovesicle.targets import EV
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.studies.targets import EV
 
 EDGES = (7.5e-7, 5e-7, 3.75e-7, 2.5e-7, 1.875e-7, 1.25e-7, 9.375e-8)
 

@@ -26,7 +26,7 @@ MESH_STUDY_H = (6.0e-7, 5.0e-7, 3.75e-7)
 
 def child(h: float, overrides: list[str]) -> None:
     import electrovesicle as ev
-    from electrovesicle.config_io import apply_overrides
+    from electrovesicle.model.config_io import apply_overrides
 
     config = apply_overrides(ev.load_preset("cell-case1"), [*overrides, f"mesh.h={h!r}"])
     cpu_before = time.process_time()

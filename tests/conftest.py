@@ -9,7 +9,7 @@ import pytest
 matplotlib.use("Agg")
 
 from electrovesicle import load_preset  # noqa: E402
-from electrovesicle.config_io import apply_overrides  # noqa: E402
+from electrovesicle.model.config_io import apply_overrides  # noqa: E402
 
 COARSE = ["mesh.h=1.5e-6", "phase_field.b=7.5e-7"]
 """20 x 40 Q2 elements on the Cell box, b = 0.75 um."""
@@ -45,7 +45,7 @@ def coarse_config():
 
 def assert_gradient_matches_energy(problem, u, energy, C0, v, eps=1e-5, rel=1e-6):
     """The static C row of the residual at u (rate 0) dotted with v equals the central difference of energy(C)."""
-    from electrovesicle.stepper import BDFStepper
+    from electrovesicle.stepping.stepper import BDFStepper
 
     stepper = BDFStepper(problem, 1, 1e-9, 10, 0.8)
     problem.rate.Set(0.0)

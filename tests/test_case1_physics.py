@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from electrovesicle import run
-from electrovesicle.config_io import apply_overrides
+from electrovesicle.model.config_io import apply_overrides
 
 pytestmark = pytest.mark.slow
 

@@ -9,8 +9,8 @@ from conftest import TINY
 
 import electrovesicle as ev
 from electrovesicle.cli import main
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.stepper import BDFStepper
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.stepping.stepper import BDFStepper
 
 
 def test_absurd_step_stops_cleanly_with_exit_3(tmp_path):

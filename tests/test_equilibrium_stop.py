@@ -8,9 +8,9 @@ from types import SimpleNamespace
 from conftest import COARSE
 
 from electrovesicle import load_preset
-from electrovesicle.api import run
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.observers import SteadyStateStop
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.observe.observers import SteadyStateStop
+from electrovesicle.simulation.run import run
 
 K_BEND, R0 = 1e-19, 1e-5
 PRESSURE, TENSION = K_BEND / R0**3, K_BEND / R0**2  # Pa, N/m

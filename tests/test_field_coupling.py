@@ -7,9 +7,9 @@ import pytest
 from conftest import assert_gradient_matches_energy
 
 from electrovesicle import load_preset
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.problem import PhaseFieldProblem
-from electrovesicle.stepper import BDFStepper, SolverState, linearization_check
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.stepping.stepper import BDFStepper, SolverState, linearization_check
 
 COARSE_FIELD = ["mesh.h=2.0e-6", "phase_field.b=1.0e-6"]
 

@@ -9,8 +9,8 @@ import pytest
 from conftest import TINY
 
 from electrovesicle.cli import main
-from electrovesicle.frequency_scan import parse_frequencies
-from electrovesicle.parameters import ConfigError
+from electrovesicle.model.parameters import ConfigError
+from electrovesicle.studies.frequency_scan import parse_frequencies
 
 
 def test_parse_frequencies_linear_and_log():

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from conftest import assert_gradient_matches_energy
 
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.problem import PhaseFieldProblem
-from electrovesicle.stepper import BDFStepper, SolverState, linearization_check
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.stepping.stepper import BDFStepper, SolverState, linearization_check
 
 
 def _free_direction(problem, rng):

@@ -7,10 +7,10 @@ import pytest
 from conftest import TINY
 
 from electrovesicle import load_preset
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.driver import simulate
-from electrovesicle.maxwell_coupling import interface_weight
-from electrovesicle.problem import PhaseFieldProblem
+from electrovesicle.fem.maxwell_coupling import interface_weight
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.simulation.driver import simulate
 
 SHORT = [*TINY, "time.t_end=4.0"]
 
@@ -61,8 +61,8 @@ WEAK = [
 
 
 def _p2_shape_amplitude(problem, u):
-    from electrovesicle.maxwell_stress import legendre_amplitudes
-    from electrovesicle.observables import observe
+    from electrovesicle.fem.maxwell_stress import legendre_amplitudes
+    from electrovesicle.observe.observables import observe
 
     contour = observe(problem, u).contour
     theta = np.arctan2(contour[:, 0], contour[:, 1])
@@ -76,8 +76,8 @@ def test_weak_field_deformation_against_small_deformation_theory():
 
     Equilibria by direct Newton (the flow's fixed point), DC Cell set at E0 = 500 V/m; t2 is the diffuse model's
     own self-consistent traction, u2 the P2 amplitude of r(theta)/R minus that of the field-free equilibrium."""
-    from electrovesicle.equilibrium import solve_equilibrium
-    from electrovesicle.maxwell_stress import legendre_amplitudes
+    from electrovesicle.fem.maxwell_stress import legendre_amplitudes
+    from electrovesicle.stepping.equilibrium import solve_equilibrium
 
     base = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), WEAK))
     rest = solve_equilibrium(base, base.initial_state())
@@ -100,8 +100,8 @@ def test_weak_field_deformation_against_small_deformation_theory():
 
 def test_direct_equilibrium_is_a_fixed_point_of_the_flow():
     """solve_equilibrium's state does not move under a BDF step of the maxwell flow (field on, TINY mesh)."""
-    from electrovesicle.equilibrium import solve_equilibrium
-    from electrovesicle.stepper import BDFStepper, SolverState
+    from electrovesicle.stepping.equilibrium import solve_equilibrium
+    from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
     config = apply_overrides(load_preset("cell-case1"), [*TINY, *WEAK[2:], "field.E0=500"])
     problem = PhaseFieldProblem(config)
@@ -120,7 +120,7 @@ def test_direct_equilibrium_is_a_fixed_point_of_the_flow():
 
 def test_extension_is_continuous_and_exact_on_the_contour():
     """On the polyline the extension returns the interpolated values; off it, the value of the foot point."""
-    from electrovesicle.maxwell_coupling import extend_along_normals
+    from electrovesicle.fem.maxwell_coupling import extend_along_normals
 
     theta = np.linspace(0.0, np.pi, 31)
     points = np.c_[np.sin(theta), np.cos(theta)]

@@ -11,15 +11,15 @@ from ngsolve.meshes import MakeStructured2DMesh
 from test_potential import three_layer_f
 
 from electrovesicle import load_preset
-from electrovesicle.initial import sphere_distance, tanh_profile
-from electrovesicle.maxwell_potential import (
+from electrovesicle.fem.maxwell_potential import (
     LeakyMedia,
     MaxwellPotentialSolver,
     admittivity,
     membrane_delta,
     sharp_sphere_coefficients,
 )
-from electrovesicle.parameters import ConfigError, Field
+from electrovesicle.model.initial import sphere_distance, tanh_profile
+from electrovesicle.model.parameters import ConfigError, Field
 
 CELL = LeakyMedia(0.3, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
 
@@ -37,7 +37,7 @@ def test_field_model_and_frequency_validation():
         Field(model="leaky")
     with pytest.raises(ConfigError, match=r"field\.frequency.*\[0, inf\) Hz"):
         Field(frequency=-1.0)
-    from electrovesicle.parameters import Config
+    from electrovesicle.model.parameters import Config
 
     with pytest.raises(ConfigError, match=r"field\.frequency = 1000 Hz needs field\.model = 'maxwell'"):
         Config(field=Field(frequency=1e3))

@@ -12,14 +12,14 @@ import pytest
 from ngsolve.meshes import MakeStructured2DMesh
 from test_potential import graded_nodes
 
-from electrovesicle.initial import sphere_distance, tanh_profile
-from electrovesicle.maxwell_potential import LeakyMedia, MaxwellPotentialSolver, sharp_sphere_coefficients
-from electrovesicle.maxwell_stress import (
+from electrovesicle.fem.maxwell_potential import LeakyMedia, MaxwellPotentialSolver, sharp_sphere_coefficients
+from electrovesicle.fem.maxwell_stress import (
     interface_traction,
     legendre_amplitudes,
     sharp_sphere_traction,
     sharp_transition_frequency,
 )
+from electrovesicle.model.initial import sphere_distance, tanh_profile
 
 CELL = LeakyMedia(0.3, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
 R, E0, HALF = 10.0, 0.01, 100.0  # um, V/um, um

@@ -10,13 +10,13 @@ import pytest
 from conftest import FIELD_OBSERVABLES, TINY
 
 from electrovesicle import load_preset, run
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.mesh import GROWTH, BoxMesh, core_edges, element_edge_z, graded_nodes, is_graded
-from electrovesicle.observers import CoreWatch
-from electrovesicle.parameters import ConfigError
-from electrovesicle.potential import Conductivities, PotentialSolver
-from electrovesicle.problem import PhaseFieldProblem
-from electrovesicle.state_io import load_state_C
+from electrovesicle.fem.mesh import GROWTH, BoxMesh, core_edges, element_edge_z, graded_nodes, is_graded
+from electrovesicle.fem.potential import Conductivities, PotentialSolver
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.io.state_io import load_state_C
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.model.parameters import ConfigError
+from electrovesicle.observe.observers import CoreWatch
 
 
 def test_uniform_nodes_are_the_paper_mesh():

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from electrovesicle import load_preset, run
-from electrovesicle.config_io import apply_overrides
+from electrovesicle.model.config_io import apply_overrides
 
 pytestmark = pytest.mark.slow
 

@@ -8,11 +8,11 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from electrovesicle.api import run
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.driver import simulate
-from electrovesicle.migration import BoxContactStop, SteadyMigrationStop, migration_windows
-from electrovesicle.observables import Snapshot
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.observe.migration import BoxContactStop, SteadyMigrationStop, migration_windows
+from electrovesicle.observe.observables import Snapshot
+from electrovesicle.simulation.driver import simulate
+from electrovesicle.simulation.run import run
 
 H = 0.75e-6  # window: one element edge, m
 SPAN = 5000.0  # shortest duration of the two windows, s: half the bending time of the Cell set

@@ -7,9 +7,9 @@ from pathlib import Path
 import pytest
 
 from electrovesicle import ConfigError, load_preset
-from electrovesicle.config_io import apply_overrides, config_to_dict, dump_toml, load_config
-from electrovesicle.presets import PRESETS
-from electrovesicle.reference import BEGIN, END, config_reference
+from electrovesicle.model.config_io import apply_overrides, config_to_dict, dump_toml, load_config
+from electrovesicle.model.presets import PRESETS
+from electrovesicle.model.reference import BEGIN, END, config_reference
 
 ROOT = Path(__file__).resolve().parents[1]
 

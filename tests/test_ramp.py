@@ -16,7 +16,7 @@ from conftest import TINY
 
 from electrovesicle import ConfigError
 from electrovesicle.cli import main
-from electrovesicle.ramp import parse_levels
+from electrovesicle.studies.ramp import parse_levels
 
 FIELD_TINY = [*TINY, "time.dt0=0.2", "time.dt_min=0.01", "time.t_end=3.0", "output.checkpoint_every=2"]
 SETS = [a for s in FIELD_TINY for a in ("--set", s)]

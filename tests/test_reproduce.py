@@ -7,9 +7,9 @@ import json
 import pytest
 
 from electrovesicle.cli import main
-from electrovesicle.comparison import ramp_table, run_table
-from electrovesicle.reproduce import reproduce, target_names
-from electrovesicle.targets import EV, TARGETS
+from electrovesicle.studies.comparison import ramp_table, run_table
+from electrovesicle.studies.reproduce import reproduce, target_names
+from electrovesicle.studies.targets import EV, TARGETS
 
 ISSUE_TARGETS = ["fig3", "fig4", "fig5", "fig6", "fig8", "fig9", "fig10", "fig12", "mesh-study", "all"]
 

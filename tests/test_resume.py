@@ -105,9 +105,9 @@ def test_resume_of_finished_run_changes_nothing(tmp_path, reference):
 
 
 def test_checkpoint_keeps_the_controller_memory_and_reads_older_files(tmp_path):
-    from electrovesicle.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
-    from electrovesicle.driver import RunStats
-    from electrovesicle.stepper import SolverState
+    from electrovesicle.io.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
+    from electrovesicle.simulation.driver import RunStats
+    from electrovesicle.stepping.stepper import SolverState
 
     state = SolverState(2.0, np.arange(4.0), ((1.0, np.ones(4)),))
     history = [{"time_s": 0.0, "dt_s": 0.0}, {"time_s": 2.0, "dt_s": 1.0}]
@@ -125,9 +125,9 @@ def test_resume_uses_the_checkpointed_controller_memory(tiny_config):
     """A memory whose previous step was 1e6 times longer makes the predictive proposal bind (MIN_FACTOR)."""
     import dataclasses
 
-    from electrovesicle.checkpoint import Checkpoint
-    from electrovesicle.controller import ErrorController
-    from electrovesicle.driver import simulate
+    from electrovesicle.io.checkpoint import Checkpoint
+    from electrovesicle.simulation.driver import simulate
+    from electrovesicle.stepping.controller import ErrorController
 
     first = simulate(tiny_config)
     tau = first.problem.scales.time

@@ -7,12 +7,12 @@ import pytest
 from conftest import COARSE
 
 from electrovesicle import load_preset, run
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.controller import ErrorController
-from electrovesicle.driver import make_scheme
-from electrovesicle.linear_solver import available_solvers, resolve_solver
-from electrovesicle.problem import PhaseFieldProblem
-from electrovesicle.stepper import BDFStepper, SolverState, extrapolate
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.simulation.driver import make_scheme
+from electrovesicle.stepping.controller import ErrorController
+from electrovesicle.stepping.linear_solver import available_solvers, resolve_solver
+from electrovesicle.stepping.stepper import BDFStepper, SolverState, extrapolate
 
 COMPARED = ("bending_energy_J", "area_functional_m2", "volume_functional_m3", "aspect_ratio")
 

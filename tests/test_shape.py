@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from electrovesicle.geometry import contour_geometry
-from electrovesicle.shape import describe_shape
+from electrovesicle.fem.geometry import contour_geometry
+from electrovesicle.observe.shape import describe_shape
 
 R0 = 10.0
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from electrovesicle import load_preset
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.observables import observe
-from electrovesicle.problem import PhaseFieldProblem
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.observe.observables import observe
 
 K = 1e-19
 R = 1e-5

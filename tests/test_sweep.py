@@ -206,7 +206,7 @@ def test_ramp_sweep_records_the_final_level_and_diagrams_every_level(tmp_path):
     with open(out / row["point"] / "ramp.csv") as f:
         levels = list(csv.DictReader(f))
     assert float(row["bending_energy_J"]) == float(levels[-1]["bending_energy_J"])
-    from electrovesicle.diagram import load_table
+    from electrovesicle.studies.diagram import load_table
 
     per_level = load_table(out, per_level=True)
     assert [float(r["field.E0"]) for r in per_level] == [0.0, 1e4]
@@ -219,7 +219,7 @@ def test_a_task_that_dies_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatc
     """A task error outside the point's own guard (a lost worker, say) becomes a failed row; run_sweep(client=)."""
     from distributed import Client
 
-    import electrovesicle.sweep as sweep_module
+    import electrovesicle.studies.sweep as sweep_module
 
     original = sweep_module.execute_point
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from electrovesicle import ConfigError, load_spec
-from electrovesicle.sweep_spec import MAX_NAME, parse_axis, point_name
+from electrovesicle.studies.sweep_spec import MAX_NAME, parse_axis, point_name
 
 
 def test_axes_are_lists_or_inclusive_ranges_rounded_to_12_digits():

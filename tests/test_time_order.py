@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from electrovesicle import load_preset
-from electrovesicle.config_io import apply_overrides
-from electrovesicle.problem import PhaseFieldProblem
-from electrovesicle.stepper import BDFStepper, SolverState
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
 SMALL = [
     "geometry.R0=5e-6",

@@ -8,9 +8,9 @@ import logging
 import sys
 from pathlib import Path
 
-from .config_io import apply_overrides, dump_toml, load_config
-from .parameters import ConfigError
-from .presets import PRESET_DESCRIPTIONS
+from .model.config_io import apply_overrides, dump_toml, load_config
+from .model.parameters import ConfigError
+from .model.presets import PRESET_DESCRIPTIONS
 
 __all__ = ["main"]
 
@@ -89,7 +89,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .api import run
+    from .simulation.run import run
 
     config = apply_overrides(load_config(args.config), args.overrides)
     out = Path(args.out) if args.out else Path("runs") / Path(args.config).stem
@@ -102,7 +102,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_ramp(args: argparse.Namespace) -> int:
-    from .ramp import parse_levels, run_ramp
+    from .studies.ramp import parse_levels, run_ramp
 
     levels = parse_levels(args.E0)
     config = apply_overrides(load_config(args.config), args.overrides)
@@ -119,7 +119,7 @@ def _cmd_ramp(args: argparse.Namespace) -> int:
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .studies.reproduce import reproduce
 
     out = Path(args.out) if args.out else Path("runs") / "reproduce"
     results = reproduce(
@@ -140,8 +140,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     import distributed
 
-    from .sweep import run_sweep
-    from .sweep_spec import load_spec
+    from .studies.sweep import run_sweep
+    from .studies.sweep_spec import load_spec
 
     if args.verbose < 2:  # Dask logs every worker's start and stop at INFO
         logging.getLogger(distributed.__name__).setLevel(logging.WARNING)
@@ -171,14 +171,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_diagram(args: argparse.Namespace) -> int:
-    from .diagram import save_diagram
+    from .studies.diagram import save_diagram
 
     print(f"diagram: {save_diagram(args.folder, args.x, args.y, args.out)}")
     return 0
 
 
 def _cmd_frequency_scan(args: argparse.Namespace) -> int:
-    from .frequency_scan import parse_frequencies, run_frequency_scan
+    from .studies.frequency_scan import parse_frequencies, run_frequency_scan
 
     frequencies = parse_frequencies(args.frequencies, args.log)
     if not args.E0 >= 0:

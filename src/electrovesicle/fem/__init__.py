@@ -1,0 +1,1 @@
+"""The discretization: mesh, quadrature, weak forms, the discretized problem, potentials, Maxwell stress."""

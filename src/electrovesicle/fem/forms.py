@@ -1,0 +1,96 @@
+"""Integrands of the phase-field model, each a small pure function of NGSolve coefficient functions.
+
+Everything here is in solver units (length 1 um, energy k; see :mod:`electrovesicle.model.scaling`)
+and is the integrand of a volume integral over the (r, z) half plane *without* the
+axisymmetric weight: the caller multiplies by ``r`` (and by 2 pi for a physical integral,
+paper eq 49). Derivations and the paper's slips are in ``docs/model.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+__all__ = [
+    "alpha3",
+    "area_density",
+    "bending_energy_density",
+    "bending_reaction",
+    "gamma3",
+    "p_equation",
+    "phase_equation",
+    "volume_density",
+]
+
+CF = Any  # an ngsolve CoefficientFunction (or a float)
+SQRT2 = math.sqrt(2.0)
+
+
+def alpha3(k: float, b: float) -> float:
+    """alpha_3 = (3 sqrt2 / 4) k b, coefficient of lap C in P (eq 33)."""
+    return 3.0 * SQRT2 / 4.0 * k * b
+
+
+def gamma3(C: CF, k: float, b: float, c0: float) -> CF:
+    """gamma_3 = (3 sqrt2 k / (8 b)) (-2C + sqrt2 c0 b)(C^2 - 1) (eq 33).
+
+    Equal to (3 sqrt2 k / 4) (C / b - c0 / sqrt2)(1 - C^2), the non-Laplacian part of
+    P = (3 sqrt2 k / 4) g with g the bracket of eq (19).
+    """
+    return 3.0 * SQRT2 * k / (8.0 * b) * (-2.0 * C + SQRT2 * c0 * b) * (C * C - 1.0)
+
+
+def bending_energy_density(P: CF, k: float, b: float) -> CF:
+    """Bending energy density of eq (19) written with P: sqrt2 / (3 b k) P^2.
+
+    Eq (19) is (3k / (4 sqrt2 b)) g^2 and P = (3 sqrt2 k / 4) g (eq 32 with eq 33's
+    alpha_3, gamma_3), so (3k / (4 sqrt2 b)) (4 P / (3 sqrt2 k))^2 = sqrt2 P^2 / (3 b k).
+    """
+    return SQRT2 / (3.0 * b * k) * P * P
+
+
+def bending_reaction(C: CF, P: CF, b: float, c0: float) -> CF:
+    """First term of F_1 (eq 33): (P / b^2)(1 - 3 C^2 + sqrt2 c0 b C) = (P / alpha_3) d gamma_3 / dC."""
+    return P / (b * b) * (1.0 - 3.0 * C * C + SQRT2 * c0 * b * C)
+
+
+def volume_density(C: CF) -> CF:
+    """Inner-volume density (1 - C) / 2 of eq (25)."""
+    return 0.5 * (1.0 - C)
+
+
+def area_density(grad_C: CF, b: float) -> CF:
+    """Area density (3 b / (2 sqrt2)) |grad C|^2, the gradient form of eq (26) (used in L_2, eq 28)."""
+    return 3.0 * b / (2.0 * SQRT2) * (grad_C * grad_C)
+
+
+def p_equation(C: CF, P: CF, grad_C: CF, q: CF, grad_q: CF, k: float, b: float, c0: float) -> CF:
+    """Weak form of P = alpha_3 lap C + gamma_3 (eq 32, second line; eq 45 first line times alpha_3).
+
+    (P - gamma_3) q + alpha_3 grad C . grad q; the boundary term vanishes because q = 0 on the
+    box and the weight r = 0 on the axis.
+    """
+    return (P - gamma3(C, k, b, c0)) * q + alpha3(k, b) * (grad_C * grad_q)
+
+
+def phase_equation(
+    dC_dt: CF,
+    C: CF,
+    P: CF,
+    grad_C: CF,
+    grad_P: CF,
+    v: CF,
+    grad_v: CF,
+    osmotic_pressure: CF,
+    surface_tension: CF,
+    b: float,
+    c0: float,
+) -> CF:
+    """Weak form of the gradient flow dC/dt = -dF/dC (eqs 30-33, 45 second line), field-free part.
+
+    dC/dt v - grad P . grad v + F_1 v + F_2 . grad v with
+    F_1 = (P / b^2)(1 - 3C^2 + sqrt2 c0 b C) - dp / 2 and F_2 = (3 sqrt2 / 2) b gamma grad C.
+    """
+    reaction = bending_reaction(C, P, b, c0) - 0.5 * osmotic_pressure
+    flux = 3.0 * SQRT2 / 2.0 * b * surface_tension * grad_C
+    return dC_dt * v - grad_P * grad_v + reaction * v + flux * grad_v

@@ -1,0 +1,163 @@
+"""Maxwell-stress traction in the gradient flow, ``field.model = "maxwell"`` (issue 6; docs/model.md §12.4).
+
+The outward normal traction t_n of the membrane (:mod:`electrovesicle.fem.maxwell_stress`) does the work
+-int t_n dx_n dA on a displacement dx_n of the interface. With dC = -grad C . dx the term
+
+    F_1 += t_n g(C),   g(C) = (3/4)(1 - C^2),   int_{-1}^{1} g dC = 1,
+
+in the phase equation reproduces that work on the tanh profile, exactly as the osmotic pressure enters F_1 as
+-dp/2 (g = 1/2 on the volume density (1 - C)/2): a traction t_n acts like a local pressure difference
+p_in - p_out = t_n. t_n lives on the C = 0 contour and is extended to the mesh constant along the normals
+(projection onto the contour polyline, linear interpolation); it is refreshed from the current state after every
+accepted step (lagged by one step). gamma and dp remain the Lagrange multipliers of area and volume; the paper's
+F_dm and F_fm are not used in this mode.
+Solver units: traction in k / um^3.
+"""
+
+from __future__ import annotations
+
+import logging
+from typing import TYPE_CHECKING, Any
+
+import ngsolve as ng
+import numpy as np
+from netgen.meshing import NgException
+
+from .geometry import extract_contour
+from .maxwell_potential import LeakyMedia, MaxwellPotentialSolver
+from .maxwell_stress import InterfaceTraction, interface_traction
+
+if TYPE_CHECKING:
+    from .problem import PhaseFieldProblem
+
+__all__ = ["FacesOutsideMeshError", "MaxwellCoupling", "extend_along_normals", "interface_weight"]
+
+CF = Any
+log = logging.getLogger(__name__)
+SAMPLES_PER_ELEMENT = 4
+CONTOUR_POINTS = 181
+
+
+class FacesOutsideMeshError(RuntimeError):
+    """The traction cannot be evaluated: the membrane's face sampling points lie outside the mesh."""
+
+
+def interface_weight(C: CF) -> CF:
+    """g(C) = (3/4)(1 - C^2), localized at the interface with int_{-1}^{1} g dC = 1 (docs/model.md eq M7)."""
+    return 0.75 * (1.0 - C * C)
+
+
+def extend_along_normals(x: np.ndarray, points: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Values at x (M, 2) of a field given on a polyline (N, 2), constant along the normals.
+
+    Each x is projected onto the nearer of the two segments at its nearest vertex, and the values are interpolated
+    linearly there: a continuous extension (a nearest-vertex one jumps, and the traction loop of
+    :mod:`electrovesicle.stepping.equilibrium` can then cycle between two states).
+    """
+    d2 = ((x[:, None, :] - points[None, :, :]) ** 2).sum(axis=2)
+    nearest = np.argmin(d2, axis=1)
+    best_value = values[nearest]
+    best_d2 = d2[np.arange(len(x)), nearest]
+    for shift in (-1, 0):
+        i = np.clip(nearest + shift, 0, len(points) - 2)
+        a, b = points[i], points[i + 1]
+        ab = b - a
+        t = np.clip(((x - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-300), 0.0, 1.0)
+        foot = a + t[:, None] * ab
+        dist = ((x - foot) ** 2).sum(axis=1)
+        closer = dist < best_d2
+        best_d2 = np.where(closer, dist, best_d2)
+        best_value = np.where(closer, (1 - t) * values[i] + t * values[i + 1], best_value)
+    return np.asarray(best_value)
+
+
+class MaxwellCoupling:
+    """The traction field of the "maxwell" model and its residual term.
+
+    Args:
+        problem: the discretized problem (its mesh, scales and state layout).
+    """
+
+    def __init__(self, problem: PhaseFieldProblem) -> None:
+        self.problem = problem
+        nd = problem.nd
+        self.media = LeakyMedia.from_config(problem.config)
+        self.E0 = nd.E0
+        self.space = ng.H1(problem.mesh, order=1)
+        self.traction = ng.GridFunction(self.space)  # vertex values, k / um^3
+        self.solver = MaxwellPotentialSolver(problem.mesh, nd.half_height, self.media, nd.b) if self.E0 > 0.0 else None
+        self.vertices = np.array([v.point for v in problem.mesh.vertices])
+        self.last: InterfaceTraction | None = None
+
+    def c_row(self, C: CF, v: CF) -> CF:
+        """Traction part of the C row: t_n g(C) v (without the weight r)."""
+        return self.traction * interface_weight(C) * v
+
+    def contour(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """C = 0 contour points (um), outward normals grad C / |grad C| and arclength (um)."""
+        p = self.problem
+        box = p.box
+        r, z = box.sample_axes(SAMPLES_PER_ELEMENT)
+        rr, zz = np.meshgrid(r, z)
+        values, _ = p.sample(u, rr.ravel(), zz.ravel(), gradient=False)
+        raw = extract_contour(r, z, values.reshape(rr.shape))
+        if len(raw) < 5:
+            return raw, raw, np.zeros(len(raw))
+        # resample uniformly in arclength: the grid crossings are irregular and E_t is a derivative along the contour
+        s_raw = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(raw, axis=0), axis=1))])
+        s_new = np.linspace(0.0, s_raw[-1], max(CONTOUR_POINTS, len(raw)))
+        points = np.column_stack([np.interp(s_new, s_raw, raw[:, 0]), np.interp(s_new, s_raw, raw[:, 1])])
+        C = p.solution.components[0]
+        grad = np.asarray(ng.grad(C)(p.mesh(points[:, 0].copy(), points[:, 1].copy()))).reshape(-1, 2)
+        normals = grad / np.maximum(np.linalg.norm(grad, axis=1), 1e-300)[:, None]
+        return points, normals, s_new
+
+    def update(self, u: np.ndarray) -> None:
+        """Solve the potential for state u, evaluate t_n on the contour and extend it to the vertices."""
+        if self.solver is None:
+            return  # E0 = 0: t_n stays exactly 0
+        p = self.problem
+        p.set_solution(u)
+        phi = self.solver.solve(p.solution.components[0], self.E0)
+        points, normals, arclength = self.contour(u)
+        if len(points) < 5:
+            log.warning("maxwell: no C = 0 contour; traction set to 0")
+            self.traction.vec[:] = 0.0
+            return
+        try:
+            self.last = interface_traction(phi, p.mesh, points, normals, arclength, p.nd.b, self.media)
+        except NgException as err:  # a face sampling point is outside the box
+            raise FacesOutsideMeshError(
+                "maxwell traction: the membrane's faces (4b-6b off the C = 0 contour) leave the mesh, the vesicle "
+                "reaches the box boundary"
+            ) from err
+        traction = self.last.traction / p.scales.pressure
+        self.traction.vec.FV().NumPy()[:] = extend_along_normals(self.vertices, points, traction)
+        p.set_solution(u)
+
+    def observer(self) -> TractionUpdater:
+        return TractionUpdater(self)
+
+
+class TractionUpdater:
+    """Driver observer: refresh the traction from the initial (or resumed) state and after every accepted step."""
+
+    def __init__(self, coupling: MaxwellCoupling) -> None:
+        self.coupling = coupling
+
+    def initialize(self, context: Any) -> None:
+        try:
+            self.coupling.update(context.state.u)
+        except FacesOutsideMeshError as err:  # the first accepted step's handle() fails the run with the reason
+            log.warning("%s", err)
+            self.coupling.traction.vec[:] = 0.0
+
+    def handle(self, context: Any, snapshot: Any) -> str | None:
+        try:
+            self.coupling.update(context.state.u)
+        except FacesOutsideMeshError as err:
+            return f"failed: {err}"
+        return None
+
+    def finalize(self, context: Any, result: Any) -> None:
+        return None

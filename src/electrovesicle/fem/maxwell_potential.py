@@ -1,0 +1,184 @@
+"""Complex potential of a leaky-dielectric system with a capacitive membrane (issue 6; docs/model.md §12).
+
+Every phase has the complex admittivity kappa* = sigma + i omega eps (S/m); the phasor potential solves
+div(kappa*(C) grad phi) = 0 with phi = +-phi0 on the electrodes (DC: omega = 0, real steady conduction). The
+diffuse membrane is about 4 b wide while the real one is d0 thick, so the layer's admittivity is built so that its
+integrated specific impedance equals the sharp membrane's, 1 / (Gm + i omega Cm) with Cm = eps_m / d0 and
+Gm = sigma_m / d0 (docs/model.md §12.2):
+
+    1 / kappa*(C) = (1 - C) / (2 kappa*_i) + (1 + C) / (2 kappa*_o) + delta(C) d0 / kappa*_m,
+
+with delta(C) = (1 - C^2)^p / (N_p b) (p = 4, N_4 = (96/105) sqrt2), so that the integral of delta across the
+tanh profile C = tanh(n / (sqrt2 b)) is 1.
+Solver units: lengths in um, potential in V, admittivities divided by sigma_o.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import ngsolve as ng
+
+from ..model.parameters import Config
+from .potential import ELECTRODES
+from .quadrature import conduction_measure
+
+__all__ = [
+    "LeakyMedia",
+    "MaxwellPotentialSolver",
+    "admittivity",
+    "membrane_delta",
+    "sharp_sphere_coefficients",
+]
+
+CF = Any
+
+
+@dataclass(frozen=True)
+class LeakyMedia:
+    """Electrical constants of the leaky-dielectric model (SI): S/m, F/m, m, Hz."""
+
+    sigma_i: float
+    sigma_o: float
+    eps_i: float
+    eps_o: float
+    sigma_m: float
+    eps_m: float
+    d0: float
+    frequency: float = 0.0
+
+    @classmethod
+    def from_config(cls, config: Config) -> LeakyMedia:
+        m, me = config.media, config.membrane
+        return cls(m.sigma_i, m.sigma_o, m.eps_i, m.eps_o, me.sigma_m, me.eps_m, me.d0, config.field.frequency)
+
+    @property
+    def omega(self) -> float:
+        """Angular frequency (rad/s)."""
+        return 2.0 * math.pi * self.frequency
+
+    @property
+    def capacitance(self) -> float:
+        """Cm = eps_m / d0 (F/m^2)."""
+        return self.eps_m / self.d0
+
+    @property
+    def conductance(self) -> float:
+        """Gm = sigma_m / d0 (S/m^2)."""
+        return self.sigma_m / self.d0
+
+    def kappa(self) -> tuple[complex, complex, complex]:
+        """kappa*_i, kappa*_m, kappa*_o = sigma + i omega eps (S/m)."""
+        w = self.omega
+        return (
+            complex(self.sigma_i, w * self.eps_i),
+            complex(self.sigma_m, w * self.eps_m),
+            complex(self.sigma_o, w * self.eps_o),
+        )
+
+    def charging_time(self, R: float) -> float:
+        """Membrane charging time R Cm (1/sigma_i + 1/(2 sigma_o)) (s) of a sphere of radius R (m)."""
+        return R * self.capacitance * (1.0 / self.sigma_i + 0.5 / self.sigma_o)
+
+    def with_frequency(self, frequency: float) -> LeakyMedia:
+        return LeakyMedia(
+            self.sigma_i, self.sigma_o, self.eps_i, self.eps_o, self.sigma_m, self.eps_m, self.d0, frequency
+        )
+
+
+def delta_norm(power: int) -> float:
+    """Integral of (1 - C^2)^power over n for C = tanh(n / (sqrt2 b)), in units of b: sqrt2 * 2 (2p-2)!!/(2p-1)!!."""
+    value = 2.0
+    for j in range(1, power):
+        value *= 2.0 * j / (2.0 * j + 1.0)
+    return math.sqrt(2.0) * value
+
+
+def membrane_delta(C: CF, b: float, power: int = 4) -> CF:
+    """delta(C) = (1 - C^2)^power / (N b): a surface delta function of the tanh profile (1/length)."""
+    s = 1.0 - C * C
+    out = s
+    for _ in range(power - 1):
+        out = out * s
+    return out / (delta_norm(power) * b)
+
+
+def admittivity(C: CF, b: float, d0: float, kappa_i: complex, kappa_m: complex, kappa_o: complex, power: int = 4) -> CF:
+    """kappa*(C) of docs/model.md eq (M2): electrolytes plus the calibrated membrane layer.
+
+    Args:
+        C: phase field.
+        b: interface width (solver length units); d0: membrane thickness (same units).
+        kappa_i, kappa_m, kappa_o: admittivities divided by sigma_o.
+    """
+    resistivity = 0.5 * (1 - C) / kappa_i + 0.5 * (1 + C) / kappa_o + membrane_delta(C, b, power) * (d0 / kappa_m)
+    return 1.0 / resistivity
+
+
+class MaxwellPotentialSolver:
+    """Phasor potential for a phase field C (complex space if omega > 0, real if DC).
+
+    Args:
+        mesh: NGSolve mesh (x = r, y = z, um).
+        half_height: L / 2 (um).
+        media: electrical constants (SI).
+        b: interface width (um).
+        order: polynomial order of phi.
+        power: exponent p of the membrane profile delta(C) ~ (1 - C^2)^p (4: resolved at h = b/2 to b).
+    """
+
+    def __init__(
+        self, mesh: ng.Mesh, half_height: float, media: LeakyMedia, b: float, order: int = 2, power: int = 4
+    ) -> None:
+        self.mesh, self.half_height, self.media, self.b = mesh, half_height, media, b
+        self.power = power
+        self.ac = media.omega > 0.0
+        self.space = ng.H1(mesh, order=order, dirichlet=ELECTRODES, complex=self.ac)
+        self.phi = ng.GridFunction(self.space)
+        s = media.sigma_o
+        ki, km, ko = (k / s for k in media.kappa())
+        if not self.ac:
+            ki, km, ko = ki.real, km.real, ko.real
+        self.scaled = (ki, km, ko)
+        self.d0 = media.d0 * 1.0e6  # um
+
+    def coefficient(self, C: CF) -> CF:
+        """kappa*(C) / sigma_o (eq M2)."""
+        ki, km, ko = self.scaled
+        return admittivity(C, self.b, self.d0, ki, km, ko, self.power)
+
+    def solve(self, C: CF, E0: float) -> ng.GridFunction:
+        """phi (V) for C and the applied field amplitude E0 (V/um); +phi0 on the bottom electrode."""
+        phi0 = E0 * self.half_height
+        u, w = self.space.TnT()
+        a = ng.BilinearForm(self.space)
+        a += self.coefficient(C) * (ng.grad(u) * ng.grad(w)) * ng.x * conduction_measure()
+        a.Assemble()
+        self.phi.Set(-phi0 * ng.y / self.half_height, ng.BND)
+        rhs = self.phi.vec.CreateVector()
+        rhs.data = -a.mat * self.phi.vec
+        self.phi.vec.data += a.mat.Inverse(self.space.FreeDofs(), inverse="umfpack") * rhs
+        return self.phi
+
+
+def sharp_sphere_coefficients(R: float, media: LeakyMedia) -> tuple[complex, complex, complex]:
+    """Sharp-interface sphere with a thin membrane of admittance Y = Gm + i omega Cm (docs/validation.md §8).
+
+    phi_in = -A E0 r cos(theta), phi_out = -E0 (r + D R^3 / r^2) cos(theta), transmembrane voltage
+    phi_in(R) - phi_out(R) = f E0 R cos(theta) with f = (3/2) / (1 + Y R (1/kappa_i + 1/(2 kappa_o))).
+
+    Args:
+        R: radius (m).
+        media: electrical constants (SI).
+
+    Returns:
+        (A, D, f), complex.
+    """
+    ki, _, ko = media.kappa()
+    Y = complex(media.conductance, media.omega * media.capacitance)
+    f = 1.5 / (1.0 + Y * R * (1.0 / ki + 0.5 / ko))
+    A = Y * R * f / ki
+    D = 0.5 * (1.0 - ki * A / ko)
+    return A, D, f

@@ -1,0 +1,316 @@
+"""The discretized problem: Q2 spaces for C and P, multipliers dp and gamma, phi if E0 > 0, residual.
+
+This module owns the mesh, the finite element spaces and the weak forms; it knows nothing of
+time-step control or output. Unknown vector u = (C, P, dp, gamma[, phi[, S]]) in solver units, with
+S = Pi(grad phi . grad C) the flexoelectric mixed variable (only when E0 > 0 and e11 != 0).
+The time derivative enters through ``dC/dt = rate * C + history`` where the stepper sets the
+BDF coefficient ``rate`` (a Parameter) and the history GridFunction before each solve.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import ngsolve as ng
+import numpy as np
+
+from ..model.initial import sphere_distance, spheroid_axes, spheroid_distance, tanh_profile
+from ..model.parameters import Config
+from ..model.scaling import Dimensionless, Scales
+from . import forms
+from .electric_terms import ElectricTerms
+from .maxwell_coupling import MaxwellCoupling
+from .mesh import ELECTRODES_AND_WALL, BoxMesh
+from .potential import Conductivities, PotentialSolver, transmembrane_voltages
+from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
+
+__all__ = ["PhaseFieldProblem", "Functionals"]
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class Functionals:
+    """Integral observables of a state, SI units."""
+
+    bending_energy: float  # J, eq (19)
+    flexoelectric_energy: float  # J, eq (20)
+    membrane_dielectric_energy: float  # J, eq (23)
+    electrolyte_dielectric_energy: float  # J, eq (24)
+    area: float  # m^2, eq (26) gradient form
+    volume: float  # m^3, eq (25)
+    osmotic_pressure: float  # Pa
+    surface_tension: float  # N/m
+
+
+class PhaseFieldProblem:
+    """Mesh, spaces, initial state and residual of the gradient flow with its constraints.
+
+    Args:
+        config: run parameters (SI).
+    """
+
+    def __init__(self, config: Config) -> None:
+        self.config = config
+        self.scales = Scales.from_config(config)
+        self.nd = Dimensionless.from_config(config, self.scales)
+        self.box = BoxMesh(self.nd.half_width, self.nd.half_height, self.nd.h, self.nd.h_far, self.nd.core)
+        self.mesh = self.box.build()
+        self.scalar_space = ng.H1(self.mesh, order=2, dirichlet=ELECTRODES_AND_WALL)
+        multiplier = ng.NumberSpace(self.mesh)
+        components = [self.scalar_space, self.scalar_space, multiplier, multiplier]
+        # issue 6 hook: in field.model = "maxwell" phi is not an unknown (maxwell_coupling.py)
+        self.field_on = config.field.E0 > 0.0 and config.field.model == "paper"
+        self.electric = ElectricTerms(self.nd) if self.field_on else None
+        if self.field_on:
+            media = config.media
+            self.potential = PotentialSolver(
+                self.mesh, self.nd.half_height, Conductivities(media.sigma_i, config.membrane.sigma_m, media.sigma_o)
+            )
+            components.append(self.potential.space)  # phi, after (C, P, dp, gamma): they keep their offsets
+        # field.coupling = "staggered": phi is held at the potential of the last accepted C (refresh_potential)
+        self.staggered = self.field_on and config.field.coupling == "staggered"
+        self.frozen_phi = ng.GridFunction(self.potential.space) if self.staggered else None
+        self.flexoelectric = self.electric is not None and self.electric.flexoelectric
+        if self.flexoelectric:
+            components.append(self.scalar_space)  # S, in P's space (the adjoint needs the same space)
+        self.space = ng.FESpace(components)
+        self.solution = ng.GridFunction(self.space)
+        self.history = ng.GridFunction(self.scalar_space)
+        self.rate = ng.Parameter(0.0)
+        self.r = ng.x
+        self.dx = energy_measure()
+        self.dx_constraint = constraint_measure()  # exact for the multiplier rows (quadrature.py)
+        self.domain_measure = self.integrate(self.r)  # V_1 / (2 pi)
+        self.maxwell = MaxwellCoupling(self) if config.field.model == "maxwell" else None  # issue 6 hook
+        # V_0 / (2 pi) and A_0 / (2 pi) in solver units; Parameters, so forms built earlier see updates
+        self._target_volume = ng.Parameter(0.0)
+        self._target_area = ng.Parameter(0.0)
+        self.n_scalar = self.scalar_space.ndof
+        self.n_vertices = self.mesh.nv
+        self._located: tuple[np.ndarray, np.ndarray, object] | None = None  # last located points (see sample)
+
+    def integrate(self, integrand: ng.CoefficientFunction) -> float:
+        """Integral over the half plane (no 2 pi) with the forms' quadrature rule."""
+        return float(ng.Integrate(integrand * self.dx, self.mesh))
+
+    def integrate_many(self, integrands: list[ng.CoefficientFunction]) -> list[float]:
+        """:meth:`integrate` of several integrands in one pass over the mesh (shared subexpressions once).
+
+        ``Integrate`` takes no measure for a vector integrand; ``order=ENERGY_ORDER`` selects the same Gauss
+        rule (the functionals agree bitwise with one ``integrate`` each, 0.6).
+        """
+        values = ng.Integrate(ng.CoefficientFunction(tuple(integrands)), self.mesh, order=ENERGY_ORDER)
+        return [float(v) for v in values]
+
+    @property
+    def target_volume(self) -> float:
+        """V_0 / (2 pi) in solver units (set by :meth:`initial_state` or a checkpoint)."""
+        return float(self._target_volume.Get())
+
+    @target_volume.setter
+    def target_volume(self, value: float) -> None:
+        self._target_volume.Set(value)
+
+    @property
+    def target_area(self) -> float:
+        """A_0 / (2 pi) in solver units (set by :meth:`initial_state` or a checkpoint)."""
+        return float(self._target_area.Get())
+
+    @target_area.setter
+    def target_area(self, value: float) -> None:
+        self._target_area.Set(value)
+
+    # ------------------------------------------------------------------ state layout
+    def split(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """Views (C, P, dp, gamma) of a solution vector."""
+        n = self.n_scalar
+        return u[:n], u[n : 2 * n], float(u[2 * n]), float(u[2 * n + 1])  # phi, if any, follows
+
+    def nodal_C(self, u: np.ndarray) -> np.ndarray:
+        """Vertex values of C (the first dofs of a Q2 H1 space are its vertex values)."""
+        return u[: self.n_vertices]
+
+    def set_solution(self, u: np.ndarray) -> None:
+        self.solution.vec.FV().NumPy()[:] = u
+
+    def get_solution(self) -> np.ndarray:
+        return np.array(self.solution.vec.FV().NumPy(), copy=True)
+
+    # ------------------------------------------------------------------ initial state
+    def initial_distance(self) -> ng.CoefficientFunction:
+        """Signed distance of the configured initial shape (solver units)."""
+        init, nd = self.config.initial, self.nd
+        if init.shape == "sphere":
+            return sphere_distance(nd.R0, nd.z0)
+        a, c = spheroid_axes(nd.R0, init.reduced_volume, prolate=init.shape == "prolate")
+        return spheroid_distance(a, c, nd.z0)
+
+    def initial_state(self, C_vector: np.ndarray | None = None) -> np.ndarray:
+        """u0 with C from eq (50) (or ``C_vector``), the consistent discrete P and zero multipliers."""
+        gC = self.solution.components[0]
+        if C_vector is None:
+            gC.Set(tanh_profile(self.initial_distance(), self.nd.b))
+            self._impose_outer_value(gC)
+        else:
+            gC.vec.FV().NumPy()[:] = C_vector
+        if self.field_on:
+            phi = self.potential.solve(gC, self.nd.E0)
+            self.solution.components[4].vec.data = phi.vec
+            if self.frozen_phi is not None:
+                self.frozen_phi.vec.data = phi.vec
+            if self.flexoelectric:
+                self.solution.components[5].vec.data = self.project_S(gC, phi)
+        self.solution.components[1].vec[:] = 0.0
+        self.solution.components[1].vec.data = self.project_P(gC)
+        self.solution.components[2].vec[:] = 0.0
+        self.solution.components[3].vec[:] = 0.0
+        u = self.get_solution()
+        C_cf = self.solution.components[0]
+        self.target_volume = self.integrate(forms.volume_density(C_cf) * self.r)
+        self.target_area = self.integrate(forms.area_density(ng.grad(C_cf), self.nd.b) * self.r)
+        return u
+
+    def _impose_outer_value(self, gC: ng.GridFunction) -> None:
+        """Make the Dirichlet dofs of C exactly those of C = 1 (paper §5.1)."""
+        one = ng.GridFunction(self.scalar_space)
+        one.Set(1.0)
+        fixed = ~np.array(self.scalar_space.FreeDofs(), dtype=bool)
+        gC.vec.FV().NumPy()[fixed] = one.vec.FV().NumPy()[fixed]
+
+    def _project(self, source: ng.CoefficientFunction, flux: ng.CoefficientFunction | None = None) -> ng.BaseVector:
+        """L2(r) projection onto the scalar space with zero box values: (X, q) = (source, q) - (flux, grad q)."""
+        X, q = self.scalar_space.TnT()
+        mass = ng.BilinearForm(X * q * self.r * self.dx).Assemble()
+        integrand = source * q if flux is None else source * q - flux * ng.grad(q)
+        rhs = ng.LinearForm(integrand * self.r * self.dx).Assemble()
+        out = rhs.vec.CreateVector()
+        out.data = mass.mat.Inverse(self.scalar_space.FreeDofs(), inverse="umfpack") * rhs.vec
+        return out
+
+    def project_P(self, C: ng.GridFunction) -> ng.BaseVector:
+        """Discrete P of a given C: (P, q) = (gamma_3, q) - alpha_3 (grad C, grad q) (eq 32)."""
+        b, c0 = self.nd.b, self.nd.c0
+        return self._project(forms.gamma3(C, 1.0, b, c0), forms.alpha3(1.0, b) * ng.grad(C))
+
+    def project_S(self, C: ng.GridFunction, phi: ng.GridFunction) -> ng.BaseVector:
+        """Discrete S of a given C and phi: (S, q) = (grad phi . grad C, q)."""
+        return self._project(ng.grad(phi) * ng.grad(C))
+
+    # ------------------------------------------------------------------ residual
+    def residual_form(self) -> ng.BilinearForm:
+        """Nonlinear residual R(u) of one implicit step; Newton uses its NGSolve linearization."""
+        nd, config = self.nd, self.config
+        C, P, dp, gam, *field = self.space.TrialFunction()
+        v, q, lam, mu, *field_test = self.space.TestFunction()
+        dC_dt = self.rate * C + self.history
+        r, dx = self.r, self.dx
+        a = ng.BilinearForm(self.space)
+        a += forms.phase_equation(dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0) * r * dx
+        a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
+        if self.electric is not None:
+            phi, w = field[0], field_test[0]
+            grad_phi = ng.grad(phi) if self.frozen_phi is None else ng.grad(self.frozen_phi)
+            S = field[1] if self.flexoelectric else None
+            a += self.electric.c_row(C, P, S, grad_phi, v, ng.grad(v)) * r * dx
+            if S is not None:
+                a += self.electric.projection_row(S, ng.grad(C), grad_phi, field_test[1]) * r * dx
+            if self.frozen_phi is None:
+                a += self.electric.phi_row(C, grad_phi, ng.grad(w)) * r * conduction_measure()
+            else:  # staggered: the phi unknown just holds the frozen potential
+                a += (phi - self.frozen_phi) * w * r * dx
+        if self.maxwell is not None:  # issue 6 hook: Maxwell traction, docs/model.md §12.4
+            a += self.maxwell.c_row(C, v) * r * dx
+        volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
+        mode, dxc = config.constraints.volume, self.dx_constraint
+        if mode == "fixed":
+            a += volume_excess * lam * r * dxc
+        elif mode == "penalty":
+            a += (-0.5 * dC_dt + 0.25 * nd.c1 * volume_excess) * lam * r * dxc
+        else:
+            a += dp * lam * r / self.domain_measure * dxc
+        if config.constraints.area == "fixed":
+            area_excess = forms.area_density(ng.grad(C), nd.b) - self._target_area / self.domain_measure  # L_2
+            a += area_excess * mu * r * dxc
+        else:
+            tension = config.constraints.tension / self.scales.tension  # issue 6 hook: fixed gamma (default 0)
+            a += (gam - tension) * mu * r / self.domain_measure * dxc
+        return a
+
+    def refresh_potential(self, u: np.ndarray) -> np.ndarray:
+        """Staggered coupling: solve phi for the C of u, hold it for the next step and return u with it."""
+        assert self.frozen_phi is not None
+        self.set_solution(u)
+        phi = self.potential.solve(self.solution.components[0], self.nd.E0)
+        self.frozen_phi.vec.data = phi.vec
+        self.solution.components[4].vec.data = phi.vec
+        return self.get_solution()
+
+    def hold_potential(self, u: np.ndarray) -> None:
+        """Staggered coupling: hold the phi stored in u (a resumed run continues with its checkpoint's phi)."""
+        assert self.frozen_phi is not None
+        self.set_solution(u)
+        self.frozen_phi.vec.data = self.solution.components[4].vec
+
+    # ------------------------------------------------------------------ observables
+    def functionals(self, u: np.ndarray) -> Functionals:
+        """Bending energy (eq 19), area (eq 26), volume (eq 25) and multipliers, SI units."""
+        self.set_solution(u)
+        C, P = self.solution.components[0], self.solution.components[1]
+        nd, s = self.nd, self.scales
+        weight = TWO_PI * self.r
+        energies = {"bending": forms.bending_energy_density(P, 1.0, nd.b)}
+        if self.electric is not None:
+            energies = self.electric.energies(C, P, ng.grad(C), ng.grad(self.solution.components[4]))
+        densities = [*energies.values(), forms.area_density(ng.grad(C), nd.b), forms.volume_density(C)]
+        *energy_values, area, volume = self.integrate_many([density * weight for density in densities])
+        value = {key: energy * s.energy for key, energy in zip(energies, energy_values, strict=True)}
+        _, _, dp, gam = self.split(u)
+        return Functionals(
+            bending_energy=value["bending"],
+            flexoelectric_energy=value.get("flexoelectric", 0.0),
+            membrane_dielectric_energy=value.get("membrane_dielectric", 0.0),
+            electrolyte_dielectric_energy=value.get("electrolyte_dielectric", 0.0),
+            area=area * s.area,
+            volume=volume * s.volume,
+            osmotic_pressure=dp * s.pressure,
+            surface_tension=gam * s.tension,
+        )
+
+    def transmembrane_voltages(self, u: np.ndarray) -> tuple[float, float]:
+        """phi inside minus outside at the top and bottom poles (V); (0, 0) without field."""
+        if not self.field_on:
+            return 0.0, 0.0
+        self.set_solution(u)
+        C, phi = self.solution.components[0], self.solution.components[4]
+        top, bottom = transmembrane_voltages(C, phi, self.mesh, self.nd.half_height)
+        return top * self.scales.potential, bottom * self.scales.potential
+
+    def sample_potential(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """phi (V) at points (r, z) in um; zeros without field."""
+        if not self.field_on:
+            return np.zeros_like(r)
+        self.set_solution(u)
+        return self.solution.components[4](self.mesh(r, z)).ravel() * self.scales.potential
+
+    def sample(
+        self, u: np.ndarray, r: np.ndarray, z: np.ndarray, gradient: bool = True, keep_points: bool = False
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """C and (if ``gradient``) |grad C| (1/um) at points (r, z) in um (flat arrays).
+
+        With ``keep_points`` the located points are kept and reused while the same points come again (the
+        observation grid of every step): locating 29k points costs 0.02-0.05 s, evaluating them 0.006 s.
+        """
+        self.set_solution(u)
+        C = self.solution.components[0]
+        last = self._located
+        if not keep_points:
+            pts = self.mesh(r, z)
+        else:
+            if last is None or not (np.array_equal(last[0], r) and np.array_equal(last[1], z)):
+                last = self._located = (np.array(r, dtype=float), np.array(z, dtype=float), self.mesh(r, z))
+            pts = last[2]
+        values = C(pts).ravel()
+        grads = ng.Norm(ng.grad(C))(pts).ravel() if gradient else None
+        return values, grads

@@ -1,0 +1,1 @@
+"""Input/output: the run folder, checkpoints, state files, reading runs back, figures and montages."""

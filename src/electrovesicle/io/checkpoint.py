@@ -1,0 +1,139 @@
+"""Checkpoints: everything a run needs to continue exactly where it was (HDF5, written atomically).
+
+A checkpoint holds the accepted state and the BDF history, the controller's next step and memory, the
+constraint targets, the run counters and the whole history so far. Resuming from it reproduces the
+uninterrupted run step for step (the arithmetic is the same), so the summaries agree to round-off.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ..simulation.driver import RunStats
+from ..stepping.stepper import SolverState
+
+__all__ = ["CHECKPOINT_FILE", "Checkpoint", "Checkpointer", "load_checkpoint", "save_checkpoint"]
+
+CHECKPOINT_FILE = "checkpoint.h5"
+FORMAT = 1
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    state: SolverState
+    next_dt: float  # solver units
+    target_volume: float  # solver units, V0 / (2 pi)
+    target_area: float  # solver units, A0 / (2 pi)
+    stats: RunStats
+    history: list[dict[str, float]]
+    status: str  # "" while running; the stop reason if the run had decided to stop
+    controller_memory: tuple[float, ...] = ()  # step controller state (controller.memory); () in older files
+
+
+def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
+    """Write through a temporary file in the same folder, fsync, rename (never a torn file)."""
+    tmp = path.with_name(path.name + ".tmp")
+    with h5py.File(tmp, "w") as f:
+        f.attrs["format"] = FORMAT
+        f.attrs["t"] = checkpoint.state.t
+        f.attrs["next_dt"] = checkpoint.next_dt
+        f.attrs["target_volume"] = checkpoint.target_volume
+        f.attrs["target_area"] = checkpoint.target_area
+        f.attrs["status"] = checkpoint.status
+        f.attrs["controller_memory"] = np.array(checkpoint.controller_memory, dtype=float)
+        f["u"] = checkpoint.state.u
+        for i, (t, u) in enumerate(checkpoint.state.previous):
+            f[f"previous/{i}"] = u
+            f[f"previous/{i}"].attrs["t"] = t
+        for key, value in dataclasses.asdict(checkpoint.stats).items():
+            f.attrs[f"stats.{key}"] = value
+        columns = list(checkpoint.history[0].keys())
+        f["history"] = np.array([[row[c] for c in columns] for row in checkpoint.history], dtype=float)
+        f["history"].attrs["columns"] = columns
+        f.flush()
+        os.fsync(f.id.get_vfd_handle())
+    os.replace(tmp, path)
+
+
+def load_checkpoint(path: Path) -> Checkpoint:
+    """Read a checkpoint written by :func:`save_checkpoint`."""
+    with h5py.File(path, "r") as f:
+        previous = tuple(
+            (float(f[f"previous/{i}"].attrs["t"]), np.array(f[f"previous/{i}"]))
+            for i in range(len(f["previous"]) if "previous" in f else 0)
+        )
+        state = SolverState(float(f.attrs["t"]), np.array(f["u"]), previous)
+        stats = RunStats(
+            **{
+                fld.name: type(getattr(RunStats(), fld.name))(f.attrs[f"stats.{fld.name}"])
+                for fld in dataclasses.fields(RunStats)
+            }
+        )
+        columns = [str(c) for c in f["history"].attrs["columns"]]
+        history = [dict(zip(columns, map(float, row), strict=True)) for row in np.array(f["history"])]
+        return Checkpoint(
+            state=state,
+            next_dt=float(f.attrs["next_dt"]),
+            target_volume=float(f.attrs["target_volume"]),
+            target_area=float(f.attrs["target_area"]),
+            stats=stats,
+            history=history,
+            status=str(f.attrs["status"]),
+            controller_memory=tuple(float(x) for x in f.attrs.get("controller_memory", ())),
+        )
+
+
+class Checkpointer:
+    """Observer: a checkpoint at the start and every ``every`` accepted steps (and when stopping).
+
+    Args:
+        path: the run folder.
+        every: accepted steps between checkpoints.
+    """
+
+    def __init__(self, path: Path, every: int) -> None:
+        self.file = Path(path) / CHECKPOINT_FILE
+        self.every = every
+
+    def _save(self, context: Any, status: str | None = None) -> None:
+        p = context.problem
+        save_checkpoint(
+            self.file,
+            Checkpoint(
+                state=context.state,
+                next_dt=context.next_dt,
+                target_volume=p.target_volume,
+                target_area=p.target_area,
+                stats=dataclasses.replace(context.stats),
+                history=context.history,
+                status=context.status if status is None else status,
+                controller_memory=context.controller_memory() if context.controller_memory is not None else (),
+            ),
+        )
+
+    def initialize(self, context: Any) -> None:
+        if not context.resumed:
+            self._save(context)
+
+    def handle(self, context: Any, snapshot: Any) -> str | None:
+        if context.stats.steps % self.every == 0 or context.status:
+            self._save(context)
+            # a resumed run starts without a kept factorization: drop it here too, so that the uninterrupted
+            # and the resumed run factor the same Jacobian (fast scheme, linear_solver.JacobianCache). PARDISO's
+            # symbolic analysis is kept: it depends on the sparsity pattern only (linear_solver._register_pardiso),
+            # so the resumed run's fresh analysis gives the same factors (a new analysis at each checkpoint cost
+            # 7 % of a field ramp, docs/performance.md 0.6)
+            if context.solver_reset is not None:
+                context.solver_reset()
+        return None
+
+    def finalize(self, context: Any, result: Any) -> None:
+        context.state = result.state
+        self._save(context, status=result.status)

@@ -1,0 +1,90 @@
+"""Per-state observables in SI units: energies, diffuse and sharp geometry, multipliers."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..fem.geometry import contour_geometry, extract_contour, ouyang_residual
+from ..fem.problem import PhaseFieldProblem
+from .shape import describe_shape
+
+__all__ = ["Snapshot", "observe", "NEAR_SPHERE_REDUCED_VOLUME", "EV"]
+
+EV = 1.602176634e-19
+"""Joule per electronvolt."""
+NEAR_SPHERE_REDUCED_VOLUME = 0.99
+"""The Ou-Yang residual is reported when the contour's reduced volume is at least this."""
+SAMPLES_PER_ELEMENT = 3
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """Observables of one state. ``values`` holds the SI scalars (history.csv columns)."""
+
+    values: dict[str, float]
+    shape_class: str
+    contour: np.ndarray  # (n, 2) r, z in m
+    widths: np.ndarray  # m, local interface width 1/(sqrt2 |grad C|) at the contour points
+    grid_r: np.ndarray  # m
+    grid_z: np.ndarray  # m
+    C_grid: np.ndarray  # (len(grid_z), len(grid_r))
+
+
+def sample_grid(problem: PhaseFieldProblem, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """C on a regular grid (solver units) of ``SAMPLES_PER_ELEMENT`` points per element edge."""
+    box = problem.box
+    r, z = box.sample_axes(SAMPLES_PER_ELEMENT)
+    rr, zz = np.meshgrid(r, z)
+    C, _ = problem.sample(u, rr.ravel(), zz.ravel(), gradient=False, keep_points=True)
+    return r, z, C.reshape(rr.shape)
+
+
+def observe(problem: PhaseFieldProblem, u: np.ndarray) -> Snapshot:
+    """All observables of state u (solver units in, SI out)."""
+    s = problem.scales
+    f = problem.functionals(u)
+    r, z, C = sample_grid(problem, u)
+    contour = extract_contour(r, z, C)
+    geo = contour_geometry(contour)
+    shape = describe_shape(contour, problem.nd.R0)
+    widths = np.array([np.nan])
+    if len(contour):
+        _, grad = problem.sample(u, contour[:, 0].copy(), contour[:, 1].copy())
+        assert grad is not None
+        widths = 1.0 / (math.sqrt(2.0) * np.maximum(grad, 1e-300)) * s.length
+    radius = math.sqrt(geo.area / (4.0 * math.pi)) * s.length
+    membrane = problem.config.membrane
+    near_sphere = geo.reduced_volume >= NEAR_SPHERE_REDUCED_VOLUME
+    tmv = problem.transmembrane_voltages(u)
+    values = {
+        "bending_energy_J": f.bending_energy,
+        "flexoelectric_energy_J": f.flexoelectric_energy,
+        "membrane_dielectric_energy_J": f.membrane_dielectric_energy,
+        "electrolyte_dielectric_energy_J": f.electrolyte_dielectric_energy,
+        "area_m2": geo.area * s.area,
+        "volume_m3": geo.volume * s.volume,
+        "area_functional_m2": f.area,
+        "volume_functional_m3": f.volume,
+        "reduced_volume": geo.reduced_volume,
+        "osmotic_pressure_Pa": f.osmotic_pressure,
+        "surface_tension_N_per_m": f.surface_tension,
+        "aspect_ratio": geo.aspect_ratio,
+        "centroid_z_m": geo.centroid_z * s.length,
+        "flatness_top": shape.flatness_top,
+        "flatness_bottom": shape.flatness_bottom,
+        "up_down_asymmetry": shape.asymmetry,
+        "interface_width_m": float(np.mean(widths)),
+        "interface_width_min_m": float(np.min(widths)),
+        "interface_width_max_m": float(np.max(widths)),
+        "transmembrane_voltage_top_V": tmv[0],
+        "transmembrane_voltage_bottom_V": tmv[1],
+        "ouyang_residual": (
+            ouyang_residual(f.osmotic_pressure, f.surface_tension, radius, membrane.k, membrane.c0)
+            if near_sphere
+            else float("nan")
+        ),
+    }
+    return Snapshot(values, shape.shape_class, contour * s.length, widths, r * s.length, z * s.length, C)

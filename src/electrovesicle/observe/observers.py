@@ -1,0 +1,152 @@
+"""Observers that plug into the driver: progress bar, steady-state stop, logging."""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from .observables import EV, Snapshot
+
+__all__ = ["CoreWatch", "LogObserver", "ProgressBar", "SteadyStateStop", "StopObserver"]
+
+log = logging.getLogger("electrovesicle")
+
+
+class StopObserver:
+    """Base of the stops: they only answer ``handle``; ``initialize`` and ``finalize`` do nothing."""
+
+    def initialize(self, context: Any) -> None:
+        pass
+
+    def finalize(self, context: Any, result: Any) -> None:
+        pass
+
+
+class SteadyStateStop(StopObserver):
+    """Stop when |dF_bm/dt| / |F_bm| < tol (1/s) on ``patience`` consecutive accepted steps.
+
+    With ``multiplier_tol`` > 0 the same steps must also have |d(dp)/dt| / pressure_scale and
+    |d(gamma)/dt| / tension_scale below it (1/s): the multipliers relax more slowly than F_bm, which is quadratic
+    in the distance to equilibrium (docs/decisions.md, Equilibrium).
+    Stateless: it reads the history, so a resumed run decides exactly as an uninterrupted one.
+
+    Args:
+        tol: relative energy change per unit time, 1/s (``time.equilibrium_tol``).
+        patience: consecutive steps that must satisfy it.
+        multiplier_tol: multiplier rate bound, 1/s (``time.multiplier_rate_tol``; 0 switches it off).
+        pressure_scale: unit of the osmotic pressure in that bound, Pa (k / R0^3).
+        tension_scale: unit of the surface tension in that bound, N/m (k / R0^2).
+    """
+
+    def __init__(
+        self,
+        tol: float,
+        patience: int = 3,
+        multiplier_tol: float = 0.0,
+        pressure_scale: float = 1.0,
+        tension_scale: float = 1.0,
+    ) -> None:
+        self.tol = tol
+        self.patience = patience
+        self.multiplier_tol = multiplier_tol
+        self.scales = (("osmotic_pressure_Pa", pressure_scale), ("surface_tension_N_per_m", tension_scale))
+
+    @classmethod
+    def from_config(cls, config: Any) -> SteadyStateStop:
+        """The stop of ``config.time`` (scales k / R0^3 and k / R0^2 from the membrane and geometry)."""
+        k, R0 = config.membrane.k, config.geometry.R0
+        t = config.time
+        return cls(
+            t.equilibrium_tol, multiplier_tol=t.multiplier_rate_tol, pressure_scale=k / R0**3, tension_scale=k / R0**2
+        )
+
+    def _quiet(self, old: dict[str, float], new: dict[str, float]) -> bool:
+        e_new, e_old = new["bending_energy_J"], old["bending_energy_J"]
+        if not abs(e_new - e_old) < self.tol * max(abs(e_new), 1e-300) * new["dt_s"]:
+            return False
+        if self.multiplier_tol <= 0.0:
+            return True
+        bound = self.multiplier_tol * new["dt_s"]
+        return all(abs(new[key] - old[key]) < bound * scale for key, scale in self.scales)
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        rows = context.history[-(self.patience + 1) :]
+        if len(rows) < self.patience + 1:
+            return None
+        quiet = all(self._quiet(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True))
+        return "equilibrium" if quiet else None
+
+
+class ProgressBar:
+    """A tqdm bar over simulated time showing t, dt and F_bm."""
+
+    def __init__(self, disable: bool = False) -> None:
+        self.disable = disable
+        self._bar: Any = None
+
+    def initialize(self, context: Any) -> None:
+        self._bar = tqdm(
+            total=context.config.time.t_end,
+            unit="s",
+            disable=self.disable,
+            leave=True,
+            bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s [{elapsed}] {postfix}",
+        )
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        rec = context.history[-1]
+        self._bar.n = rec["time_s"]
+        self._bar.set_postfix_str(f"dt={rec['dt_s']:.3g} s F_bm={rec['bending_energy_J'] / EV:.4g} eV")
+        return None
+
+    def finalize(self, context: Any, result: Any) -> None:
+        self._bar.close()
+
+
+class CoreWatch(StopObserver):
+    """Warn once when the C = 0 contour comes within ``gap`` of the edge of a graded mesh's core.
+
+    Beyond the core the elements grow (``mesh.h_far``), so a membrane there is no longer resolved with
+    ``mesh.h``. Never stops the run; the warning names the distance, so the user can enlarge ``mesh.core``.
+
+    Args:
+        core: half-size of the meshed core (m; the rounded-up core of :func:`electrovesicle.fem.mesh.core_edges`).
+        gap: the tanh tail to keep inside the core (m; 4 b, as the contact stop).
+    """
+
+    def __init__(self, core: float, gap: float) -> None:
+        self.core, self.gap = core, gap
+        self.warned = False
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        contour = snapshot.contour
+        if self.warned or not len(contour):
+            return None
+        reach = max(float(np.max(contour[:, 0])), float(np.max(np.abs(contour[:, 1]))))
+        if reach + self.gap > self.core:
+            self.warned = True
+            log.warning(
+                "the membrane reaches %.2f um, within 4 b of the graded mesh's core (%.2f um): enlarge mesh.core",
+                reach * 1e6,
+                self.core * 1e6,
+            )
+        return None
+
+
+class LogObserver:
+    """Logs each accepted step at DEBUG and the outcome at INFO."""
+
+    def initialize(self, context: Any) -> None:
+        log.info("start: %d C-P dofs", context.problem.space.ndof)
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        rec = context.history[-1]
+        log.debug("t=%.4g s dt=%.3g s F_bm=%.6g eV", rec["time_s"], rec["dt_s"], rec["bending_energy_J"] / EV)
+        return None
+
+    def finalize(self, context: Any, result: Any) -> None:
+        s = result.stats
+        log.info("%s after %d steps (%d rejected) in %.1f s", result.status, s.steps, s.rejected_steps, s.wall_time_s)

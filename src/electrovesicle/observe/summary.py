@@ -1,0 +1,67 @@
+"""The summary of a run: final observables and run statistics, SI units (``summary.json``)."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+from .. import __version__
+from .migration import MIGRATION_REASON, migration_velocity
+
+if TYPE_CHECKING:
+    from ..simulation.driver import Result
+
+__all__ = ["make_summary"]
+
+
+def _clean(value: float) -> float | None:
+    return None if isinstance(value, float) and not math.isfinite(value) else value
+
+
+def make_summary(result: Result) -> dict[str, Any]:
+    """The summary keys of the issue/README, from a finished :class:`Result`."""
+    last = result.history[-1]
+    keys = [
+        "bending_energy_J",
+        "flexoelectric_energy_J",
+        "membrane_dielectric_energy_J",
+        "electrolyte_dielectric_energy_J",
+        "area_m2",
+        "volume_m3",
+        "area_functional_m2",
+        "volume_functional_m3",
+        "reduced_volume",
+        "osmotic_pressure_Pa",
+        "surface_tension_N_per_m",
+        "aspect_ratio",
+        "centroid_z_m",
+        "flatness_top",
+        "flatness_bottom",
+        "up_down_asymmetry",
+        "ouyang_residual",
+        "transmembrane_voltage_top_V",
+        "transmembrane_voltage_bottom_V",
+        "interface_width_m",
+        "interface_width_min_m",
+        "interface_width_max_m",
+    ]
+    summary: dict[str, Any] = {key: _clean(float(last[key])) for key in keys}
+    steady = result.status.startswith(MIGRATION_REASON)  # a velocity only for a run that ended travelling steadily
+    summary["centroid_velocity_m_per_s"] = migration_velocity(result.config, result.history) if steady else None
+    s = result.stats
+    summary.update(
+        {
+            "shape_class": result.snapshot.shape_class,
+            "E0_V_per_m": result.config.field.E0,
+            "time": last["time_s"],
+            "steps": s.steps,
+            "rejected_steps": s.rejected_steps,
+            "newton_iterations": s.newton_iterations,
+            "factorizations": s.factorizations,
+            "wall_time_s": s.wall_time_s,
+            "converged": result.converged,
+            "status": result.status,
+            "version": __version__,
+        }
+    )
+    return summary

@@ -1,0 +1,1 @@
+"""One simulation: the time loop (driver) and a run with its stops, run folder and checkpoints."""

@@ -1,0 +1,228 @@
+"""The time loop: stepper + controller + observers, returning a :class:`Result`.
+
+Observers plug in with ``initialize(context)``, ``handle(context, snapshot) -> str | None``
+(a non-empty string asks the driver to stop, giving the reason) and ``finalize(context, result)``.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+
+from ..fem.problem import PhaseFieldProblem
+from ..io.state_io import load_state_C
+from ..model.parameters import Config
+from ..observe.migration import MIGRATION_REASON
+from ..observe.observables import Snapshot, observe
+from ..observe.summary import make_summary
+from ..stepping.controller import ErrorController, PaperController
+from ..stepping.linear_solver import RefreshPolicy, resolve_solver
+from ..stepping.stepper import BDFStepper, SolverState
+
+if TYPE_CHECKING:
+    from ..io.checkpoint import Checkpoint
+
+__all__ = ["Context", "Observer", "Result", "RunStats", "make_scheme", "simulate"]
+
+log = logging.getLogger(__name__)
+
+STEADY_REASONS = ("equilibrium", MIGRATION_REASON)
+"""Stop reasons that count as converged; any other reason (t_end, contact, failure) does not."""
+FAST_NEWTON_FRACTION = 0.1
+"""The fast scheme's Newton tolerance is at most this fraction of ``time.rtol`` (SUNDIALS IDA uses 0.33)."""
+FAST_CONTRACTION = 0.7
+"""The fast scheme refreshes its kept Jacobian when an iteration contracts by less than this (paper scheme 0.3).
+
+A refresh (assembly + numerical factorization, 0.23-0.43 s) costs as much as 5-7 Newton iterations on a kept
+factorization, so a slow but converging iteration is cheaper; measured in docs/performance.md (Case I 12.2 s
+-> 10.1 s, a 20 kV/m ramp level 44.8 s -> 35.0 s; 0.9 gives the same as 0.7, the remaining-iterations rule
+then decides)."""
+
+
+@dataclass
+class RunStats:
+    steps: int = 0
+    rejected_steps: int = 0
+    newton_iterations: int = 0
+    factorizations: int = 0
+    wall_time_s: float = 0.0
+
+
+@dataclass
+class Context:
+    """What observers may read: the problem, the current state and counters (SI time)."""
+
+    config: Config
+    problem: PhaseFieldProblem
+    state: SolverState
+    dt: float  # s, last accepted step (0 before the first)
+    stats: RunStats
+    history: list[dict[str, float]] = field(default_factory=list)
+    next_dt: float = 0.0  # solver units: the controller's next step
+    resumed: bool = False  # True when the run continues from a checkpoint
+    status: str = ""  # set as soon as an observer asks to stop
+    solver_reset: Callable[[], None] | None = None  # drops the stepper's kept factorization (checkpoints)
+    controller_memory: Callable[[], tuple[float, ...]] | None = None  # the step controller's state (checkpoints)
+
+
+@dataclass
+class Result:
+    """Everything a run produced, in memory (same content as the run folder)."""
+
+    config: Config
+    summary: dict[str, Any]
+    history: list[dict[str, float]]
+    contour: np.ndarray  # (n, 2) r, z in m
+    snapshot: Snapshot
+    stats: RunStats
+    converged: bool
+    status: str
+    state: SolverState
+    problem: PhaseFieldProblem
+    run_dir: str | None = None
+
+
+class Observer(Protocol):
+    def initialize(self, context: Context) -> None: ...
+    def handle(self, context: Context, snapshot: Snapshot) -> str | None: ...
+    def finalize(self, context: Context, result: Result) -> None: ...
+
+
+def _record(snapshot: Snapshot, t: float, dt: float, stats: RunStats, iterations: int) -> dict[str, float]:
+    return {
+        "time_s": t,
+        "dt_s": dt,
+        **snapshot.values,
+        "newton_iterations": float(iterations),
+        "rejected_steps": float(stats.rejected_steps),
+    }
+
+
+def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController | ErrorController]:
+    """The stepper and step controller of ``time.scheme`` (see :class:`TimeControl`).
+
+    reference: paper estimate and rule, full Newton, UMFPACK; paper: the same with one factorization
+    per solve; fast: predictor estimate, elementary controller, factorization kept across solves and steps.
+    """
+    tc, nd = problem.config.time, problem.nd
+    args = (problem, tc.order, tc.newton_tol, tc.newton_max_iter, tc.shrink)
+    paper_rule = PaperController(tc.rtol, tc.grow_below, tc.grow, tc.shrink, nd.dt_min, nd.dt_max)
+    if tc.scheme == "reference":
+        return BDFStepper(*args, "paper", RefreshPolicy(every_iteration=True), "umfpack"), paper_rule
+    solver = resolve_solver(tc.linear_solver)
+    if tc.scheme == "paper":
+        return BDFStepper(*args, "paper", RefreshPolicy(per_solve=True), solver), paper_rule
+    newton_tol = min(tc.fast_newton_tol, FAST_NEWTON_FRACTION * tc.rtol)  # below the local error test
+    fast_args = (problem, tc.order, newton_tol, tc.newton_max_iter, tc.shrink)
+    stepper = BDFStepper(*fast_args, "predictor", RefreshPolicy(per_solve=False, contraction=FAST_CONTRACTION), solver)
+    predictive = tc.step_controller == "predictive"
+    return stepper, ErrorController(tc.rtol, tc.safety, tc.max_growth, tc.shrink, nd.dt_min, nd.dt_max, predictive)
+
+
+def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpoint | None = None) -> Result:
+    """Run the gradient flow from the configured initial state until an observer stops it, a failure, or t_end.
+
+    The stops themselves are observers (``api.run`` adds equilibrium, steady migration and box contact); only
+    the reasons in ``STEADY_REASONS`` count as converged.
+
+    Args:
+        config: validated parameters (SI).
+        observers: objects with initialize/handle/finalize (see module docstring).
+        resume: continue from this checkpoint instead of the initial state.
+
+    Returns:
+        The :class:`Result` with summary, history and final state.
+    """
+    observers = list(observers or [])
+    start = time.perf_counter()
+    problem = PhaseFieldProblem(config)
+    if problem.maxwell is not None:  # issue 6 hook: refresh the Maxwell traction after every accepted step
+        observers.insert(0, problem.maxwell.observer())
+    nd, tau = problem.nd, problem.scales.time
+    if resume is None:
+        C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None
+        state = SolverState(0.0, problem.initial_state(C0))
+        stats, dt = RunStats(), nd.dt0
+        context = Context(config, problem, state, 0.0, stats, next_dt=dt)
+        snapshot = observe(problem, state.u)
+        context.history.append(_record(snapshot, 0.0, 0.0, stats, 0))
+    else:
+        problem.target_volume, problem.target_area = resume.target_volume, resume.target_area
+        state, stats, dt = resume.state, resume.stats, resume.next_dt
+        context = Context(
+            config, problem, state, resume.history[-1]["dt_s"], stats, list(resume.history), next_dt=dt, resumed=True
+        )
+        if problem.staggered:
+            problem.hold_potential(state.u)
+        snapshot = observe(problem, state.u)
+    wall_before = stats.wall_time_s
+    stepper, controller = make_scheme(problem)
+    context.solver_reset, context.controller_memory = stepper.jacobian.invalidate, controller.memory
+    if resume is not None:
+        controller.restore(resume.controller_memory)
+    for obs in observers:
+        obs.initialize(context)
+    status, converged = "", False
+    if resume is None:
+        for obs in observers:
+            obs.handle(context, snapshot)
+    elif resume.status and not resume.status.startswith("failed"):
+        status, converged = resume.status, resume.status.startswith(STEADY_REASONS)
+    try:
+        while not status:
+            remaining = nd.t_end - state.t
+            if remaining <= 1e-12 * nd.t_end:
+                status = "reached t_end"
+                break
+            attempt = min(dt, remaining)
+            outcome = stepper.step(state, attempt)
+            stats.newton_iterations += outcome.newton_iterations
+            stats.factorizations += outcome.factorizations
+            decision = controller.decide(outcome.error, attempt, outcome.converged, outcome.order)
+            if not decision.accept:
+                stats.rejected_steps += 1
+                log.debug("rejected dt=%.3g s (error %.2e, %s)", attempt * tau, outcome.error, outcome.reason)
+                if decision.next_dt < nd.dt_min:
+                    status = f"failed: step below dt_min after rejection ({outcome.reason or 'error too large'})"
+                dt = decision.next_dt
+                continue
+            assert outcome.state is not None
+            state = outcome.state
+            if problem.staggered:  # phi follows the accepted C and is held during the next step
+                state = replace(state, u=problem.refresh_potential(state.u))
+            stats.steps += 1
+            dt = decision.next_dt
+            snapshot = observe(problem, state.u)
+            context.state, context.dt, context.next_dt = state, attempt * tau, dt
+            stats.wall_time_s = wall_before + time.perf_counter() - start
+            record = _record(snapshot, state.t * tau, attempt * tau, stats, outcome.newton_iterations)
+            context.history.append(record)
+            for obs in observers:
+                reason = obs.handle(context, snapshot)
+                if reason and not status:
+                    status, converged = reason, reason.startswith(STEADY_REASONS)
+                    context.status = status
+    except KeyboardInterrupt:
+        status = "failed: interrupted"
+    stats.wall_time_s = wall_before + time.perf_counter() - start
+    result = Result(
+        config=config,
+        summary={},
+        history=context.history,
+        contour=snapshot.contour,
+        snapshot=snapshot,
+        stats=stats,
+        converged=converged,
+        status=status,
+        state=state,
+        problem=problem,
+    )
+    result.summary = make_summary(result)
+    for obs in observers:
+        obs.finalize(context, result)
+    return result

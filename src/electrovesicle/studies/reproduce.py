@@ -1,0 +1,182 @@
+"""``electrovesicle reproduce TARGET``: run a paper figure and write its comparison table.
+
+Each target writes ``DIR/<target>/`` with its run or ramp folders, ``<target>.png`` (C maps, C = +1 red,
+C = -1 blue, and phi maps) and ``comparison.md`` (ours beside the paper's, with the ratio, and the wall
+time). ``all`` runs every target and writes ``DIR/comparison.md`` (every table) and ``DIR/timings.json``.
+A target whose ``comparison.md`` exists is skipped on ``resume``; an interrupted one continues from its
+checkpoints. The paper's values and classes live in :mod:`electrovesicle.studies.targets`. ``model = "maxwell"``
+reruns the same setups with ``field.model = "maxwell"`` (issue 6's cross-model comparison; e11 then has no
+effect and F_dm, F_fm, F_de read 0).
+"""
+
+from __future__ import annotations
+
+import logging
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..io.montage import save_montage
+from ..io.output import atomic_write_text, prepare_run_dir, write_json_atomic
+from ..io.results import load_run
+from ..model.config_io import apply_overrides
+from ..model.parameters import Config, ConfigError
+from ..model.presets import PRESETS
+from ..simulation.run import run
+from .comparison import ramp_table, run_table
+from .ramp import run_ramp
+from .targets import QUICK_MESH_STUDY, QUICK_OVERRIDES, TARGETS, Target
+
+__all__ = ["TargetResult", "reproduce", "target_names"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class TargetResult:
+    name: str
+    wall_time_s: float
+    table: str  # markdown
+    folder: Path
+    failed: bool
+
+
+def target_names() -> list[str]:
+    """Valid TARGET arguments."""
+    return [*TARGETS, "all"]
+
+
+def _config(
+    target: Target, overrides: tuple[str, ...], quick: bool, model: str, quick_mesh: str | None = None
+) -> Config:
+    extra = [*QUICK_OVERRIDES, *target.quick_overrides] if quick else []
+    if quick_mesh is not None:
+        extra.append(quick_mesh)
+    return apply_overrides(PRESETS[target.preset], [*target.overrides, *overrides, *extra, f"field.model={model}"])
+
+
+def _slug(label: str) -> str:
+    keep = "".join(ch if ch.isalnum() or ch in ".-" else "_" for ch in label)
+    return "_".join(part for part in keep.split("_") if part)
+
+
+def _run_once(config: Config, folder: Path, resume: bool, progress: bool) -> dict[str, Any]:
+    record = load_run(folder) if folder.is_dir() else None
+    if resume and record is not None and record.complete and record.status == "finished" and record.summary:
+        return {**record.summary, "_history0": record.history[0] if record.history else {}}
+    started = resume and folder.is_dir() and (folder / "checkpoint.h5").is_file()
+    result = run(config, out=folder, progress=progress, resume=started, overwrite=folder.is_dir() and not started)
+    return {**result.summary, "_history0": result.history[0] if result.history else {}}
+
+
+def _solver_wall(summaries: list[dict[str, Any]]) -> float:
+    """The runs' own solver wall time, s, summed (each carried over its resumes)."""
+    return sum(float(s.get("wall_time_s", 0.0)) for s in summaries)
+
+
+def _reproduce_target(
+    target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str
+) -> tuple[str, bool, float]:
+    """Run one target; return its table, whether a run failed, and the runs' summed solver wall time (s).
+
+    The solver wall time is each run's own ``wall_time_s``, which a resumed run carries over from its
+    checkpoint, so for a target continued over several invocations it is the total, not this invocation's.
+    """
+    if target.kind == "ramp":
+        levels = [target.levels[0], target.levels[-1]] if quick else list(target.levels)
+        classes = [target.level_classes[0], target.level_classes[-1]] if quick else list(target.level_classes)
+        ramp_out = out / "ramp"
+        config = _config(target, (), quick, model)
+        ramp_resume = resume and (ramp_out / "ramp.json").is_file()
+        result = run_ramp(config, levels, ramp_out, resume=ramp_resume, overwrite=not ramp_resume, progress=progress)
+        shutil.copyfile(ramp_out / "figures" / "montage.png", out / f"{target.name}.png")
+        failed = len(result.summaries) < len(levels) or any(
+            str(s.get("status", "")).startswith("failed") for s in result.summaries
+        )
+        return ramp_table(target, result.levels, result.summaries, classes), failed, _solver_wall(result.summaries)
+    summaries, folders, labels = [], [], []
+    for i, variant in enumerate(target.variants):
+        quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None
+        overrides = () if quick_mesh is not None else variant.overrides
+        folder = out / "runs" / _slug(variant.label)
+        summaries.append(_run_once(_config(target, overrides, quick, model, quick_mesh), folder, resume, progress))
+        folders.append(folder)
+        labels.append(variant.label)
+    save_montage(folders, labels, out / f"{target.name}.png")
+    histories = folders[0] / "figures" / "histories.png"
+    if histories.is_file():  # the paper's panels (b)-(g): energies, A, V, dp, gamma over time
+        shutil.copyfile(histories, out / f"{target.name}_histories.png")
+    failed = any(str(s.get("status", "")).startswith("failed") for s in summaries)
+    return run_table(target, summaries), failed, _solver_wall(summaries)
+
+
+def reproduce(
+    name: str,
+    out: str | Path,
+    quick: bool = False,
+    overwrite: bool = False,
+    resume: bool = False,
+    progress: bool = False,
+    model: str = "paper",
+) -> list[TargetResult]:
+    """Run one target (or ``all``) into ``out`` and write the comparison tables.
+
+    Args:
+        model: ``field.model`` of every run ("paper" or "maxwell").
+
+    Raises:
+        ConfigError: unknown target or model, or a non-empty ``out`` without ``overwrite``/``resume``.
+    """
+    if name not in target_names():
+        raise ConfigError(f"reproduce: unknown target {name!r}; allowed: {', '.join(target_names())}")
+    if model not in ("paper", "maxwell"):
+        raise ConfigError(f"reproduce: model = {model!r}; allowed: paper, maxwell")
+    if overwrite and resume:
+        raise ConfigError("--resume and --overwrite exclude each other")
+    out = Path(out)
+    if not resume:
+        prepare_run_dir(out, overwrite=overwrite)
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(TARGETS) if name == "all" else [name]
+    results = []
+    for target_name in names:
+        target, folder = TARGETS[target_name], out / target_name
+        table_path = folder / "comparison.md"
+        if resume and table_path.is_file():
+            text = table_path.read_text()
+            results.append(TargetResult(target_name, _wall_from(text), text, folder, "FAILED" in text))
+            continue
+        folder.mkdir(parents=True, exist_ok=True)
+        start = time.perf_counter()
+        table, failed, solver_wall = _reproduce_target(target, folder, quick, resume, progress, model)
+        wall = time.perf_counter() - start
+        mode = "quick (coarse mesh, 20 s of flow per run)" if quick else "full resolution"
+        if model != "paper":
+            mode += f", field.model = {model}"
+        text = f"## {target.name}: {target.title}\n\n{table}\nWall time: {wall:.0f} s ({mode}).\n"
+        if resume and solver_wall > wall:  # runs continued from checkpoints of earlier invocations
+            text += f"Resumed: the runs' solver wall time over every invocation is {solver_wall:.0f} s.\n"
+            wall = float(round(solver_wall))  # as _wall_from reads it back: every invocation reports the same
+        if failed:
+            text += "\n**FAILED**: at least one run stopped with a failure (see its summary.json).\n"
+        atomic_write_text(table_path, text)
+        results.append(TargetResult(target_name, wall, text, folder, failed))
+        log.info("%s done in %.0f s", target_name, wall)
+    if name == "all":
+        index = "# Reproduction of the paper's results\n\n" + "\n".join(r.table for r in results)
+        atomic_write_text(out / "comparison.md", index)
+        write_json_atomic(out / "timings.json", {r.name: round(r.wall_time_s, 1) for r in results})
+    return results
+
+
+def _wall_from(text: str) -> float:
+    """A table's wall time: the runs' total over every invocation if it was resumed, else the invocation's."""
+    wall = float("nan")
+    for line in text.splitlines():
+        if line.startswith("Wall time:"):
+            wall = float(line.split()[2])
+        elif line.startswith("Resumed:"):
+            return float(line.rstrip(".").split()[-2])
+    return wall
