@@ -106,7 +106,7 @@ def test_resume_of_finished_run_changes_nothing(tmp_path, reference):
 
 def test_checkpoint_keeps_the_controller_memory_and_reads_older_files(tmp_path):
     from electrovesicle.io.checkpoint import Checkpoint, load_checkpoint, save_checkpoint
-    from electrovesicle.simulation.driver import RunStats
+    from electrovesicle.observe.records import RunStats
     from electrovesicle.stepping.stepper import SolverState
 
     state = SolverState(2.0, np.arange(4.0), ((1.0, np.ones(4)),))

@@ -17,20 +17,20 @@ Solver units: traction in k / um^3.
 from __future__ import annotations
 
 import logging
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import ngsolve as ng
 import numpy as np
 from netgen.meshing import NgException
 
+from ..model.parameters import Config
+from ..model.scaling import Dimensionless, Scales
 from .geometry import extract_contour
 from .maxwell_potential import LeakyMedia, MaxwellPotentialSolver
 from .maxwell_stress import InterfaceTraction, interface_traction
+from .mesh import BoxMesh
 
-if TYPE_CHECKING:
-    from .problem import PhaseFieldProblem
-
-__all__ = ["FacesOutsideMeshError", "MaxwellCoupling", "extend_along_normals", "interface_weight"]
+__all__ = ["Discretization", "FacesOutsideMeshError", "MaxwellCoupling", "extend_along_normals", "interface_weight"]
 
 CF = Any
 log = logging.getLogger(__name__)
@@ -71,14 +71,32 @@ def extend_along_normals(x: np.ndarray, points: np.ndarray, values: np.ndarray) 
     return np.asarray(best_value)
 
 
+class Discretization(Protocol):
+    """What the coupling reads of the discretized problem (:class:`~electrovesicle.fem.problem.PhaseFieldProblem`
+    provides it): parameters, mesh, the state's GridFunction and point sampling."""
+
+    config: Config
+    nd: Dimensionless
+    scales: Scales
+    box: BoxMesh
+    mesh: ng.Mesh
+    solution: ng.GridFunction
+
+    def set_solution(self, u: np.ndarray) -> None: ...
+
+    def sample(
+        self, u: np.ndarray, r: np.ndarray, z: np.ndarray, gradient: bool = True, keep_points: bool = False
+    ) -> tuple[np.ndarray, np.ndarray | None]: ...
+
+
 class MaxwellCoupling:
     """The traction field of the "maxwell" model and its residual term.
 
     Args:
-        problem: the discretized problem (its mesh, scales and state layout).
+        problem: the discretized problem (its mesh, scales and state layout), read through :class:`Discretization`.
     """
 
-    def __init__(self, problem: PhaseFieldProblem) -> None:
+    def __init__(self, problem: Discretization) -> None:
         self.problem = problem
         nd = problem.nd
         self.media = LeakyMedia.from_config(problem.config)

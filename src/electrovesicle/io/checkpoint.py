@@ -16,7 +16,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from ..simulation.driver import RunStats
+from ..observe.records import RunStats
 from ..stepping.stepper import SolverState
 
 __all__ = ["CHECKPOINT_FILE", "Checkpoint", "Checkpointer", "load_checkpoint", "save_checkpoint"]

@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt
 import ngsolve as ng
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..model.config_io import dump_toml
 from ..model.parameters import ConfigError
 from ..observe.observables import Snapshot

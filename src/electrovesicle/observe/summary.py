@@ -5,11 +5,11 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, Any
 
-from .. import __version__
+from .._version import __version__
 from .migration import MIGRATION_REASON, migration_velocity
 
 if TYPE_CHECKING:
-    from ..simulation.driver import Result
+    from .records import Result
 
 __all__ = ["make_summary"]
 

@@ -1,24 +1,23 @@
-"""The time loop: stepper + controller + observers, returning a :class:`Result`.
+"""The time loop: stepper + controller + observers, returning a :class:`~electrovesicle.observe.records.Result`.
 
-Observers plug in with ``initialize(context)``, ``handle(context, snapshot) -> str | None``
-(a non-empty string asks the driver to stop, giving the reason) and ``finalize(context, result)``.
+Observers satisfy :class:`~electrovesicle.observe.records.Observer`: ``initialize(context)``,
+``handle(context, snapshot) -> str | None`` (a non-empty string asks the driver to stop, giving the reason) and
+``finalize(context, result)``.
 """
 
 from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable
-from dataclasses import dataclass, field, replace
-from typing import TYPE_CHECKING, Any, Protocol
-
-import numpy as np
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
 
 from ..fem.problem import PhaseFieldProblem
 from ..io.state_io import load_state_C
 from ..model.parameters import Config
 from ..observe.migration import MIGRATION_REASON
 from ..observe.observables import Snapshot, observe
+from ..observe.records import Context, Result, RunStats
 from ..observe.summary import make_summary
 from ..stepping.controller import ErrorController, PaperController
 from ..stepping.linear_solver import RefreshPolicy, resolve_solver
@@ -27,7 +26,7 @@ from ..stepping.stepper import BDFStepper, SolverState
 if TYPE_CHECKING:
     from ..io.checkpoint import Checkpoint
 
-__all__ = ["Context", "Observer", "Result", "RunStats", "make_scheme", "simulate"]
+__all__ = ["make_scheme", "simulate"]
 
 log = logging.getLogger(__name__)
 
@@ -42,55 +41,6 @@ A refresh (assembly + numerical factorization, 0.23-0.43 s) costs as much as 5-7
 factorization, so a slow but converging iteration is cheaper; measured in docs/performance.md (Case I 12.2 s
 -> 10.1 s, a 20 kV/m ramp level 44.8 s -> 35.0 s; 0.9 gives the same as 0.7, the remaining-iterations rule
 then decides)."""
-
-
-@dataclass
-class RunStats:
-    steps: int = 0
-    rejected_steps: int = 0
-    newton_iterations: int = 0
-    factorizations: int = 0
-    wall_time_s: float = 0.0
-
-
-@dataclass
-class Context:
-    """What observers may read: the problem, the current state and counters (SI time)."""
-
-    config: Config
-    problem: PhaseFieldProblem
-    state: SolverState
-    dt: float  # s, last accepted step (0 before the first)
-    stats: RunStats
-    history: list[dict[str, float]] = field(default_factory=list)
-    next_dt: float = 0.0  # solver units: the controller's next step
-    resumed: bool = False  # True when the run continues from a checkpoint
-    status: str = ""  # set as soon as an observer asks to stop
-    solver_reset: Callable[[], None] | None = None  # drops the stepper's kept factorization (checkpoints)
-    controller_memory: Callable[[], tuple[float, ...]] | None = None  # the step controller's state (checkpoints)
-
-
-@dataclass
-class Result:
-    """Everything a run produced, in memory (same content as the run folder)."""
-
-    config: Config
-    summary: dict[str, Any]
-    history: list[dict[str, float]]
-    contour: np.ndarray  # (n, 2) r, z in m
-    snapshot: Snapshot
-    stats: RunStats
-    converged: bool
-    status: str
-    state: SolverState
-    problem: PhaseFieldProblem
-    run_dir: str | None = None
-
-
-class Observer(Protocol):
-    def initialize(self, context: Context) -> None: ...
-    def handle(self, context: Context, snapshot: Snapshot) -> str | None: ...
-    def finalize(self, context: Context, result: Result) -> None: ...
 
 
 def _record(snapshot: Snapshot, t: float, dt: float, stats: RunStats, iterations: int) -> dict[str, float]:

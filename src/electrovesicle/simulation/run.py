@@ -11,7 +11,8 @@ from ..model.config_io import differing_keys, load_config
 from ..model.parameters import Config, ConfigError
 from ..observe.migration import BoxContactStop, SteadyMigrationStop
 from ..observe.observers import CoreWatch, LogObserver, ProgressBar, SteadyStateStop
-from .driver import Result, simulate
+from ..observe.records import Result
+from .driver import simulate
 
 __all__ = ["CONTACT_GAP_PER_B", "run"]
 
