@@ -14,6 +14,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
+from helpers import fixed_step  # noqa: E402
 from test_sphere_reference import helfrich_sphere, sphere_state  # noqa: E402
 from test_time_order import SMALL, _integrate  # noqa: E402
 
@@ -43,7 +44,7 @@ def temporal() -> None:
     warm = BDFStepper(problem, 1, 1e-11, 20, 0.8)
     state = SolverState(0.0, problem.initial_state())
     for _ in range(10):
-        state = warm.fixed_step(state, 0.05).state
+        state = fixed_step(warm, state, 0.05).state
     start = SolverState(0.0, state.u)
     reference = _integrate(problem, start, 2, 0.4, 128)
     for order in (1, 2):

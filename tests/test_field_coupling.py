@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import assert_gradient_matches_energy
+from helpers import linearization_check
 
 from electrovesicle import load_preset
 from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.model.config_io import apply_overrides
-from electrovesicle.stepping.stepper import BDFStepper, SolverState, linearization_check
+from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
 COARSE_FIELD = ["mesh.h=2.0e-6", "phase_field.b=1.0e-6"]
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import assert_gradient_matches_energy
+from helpers import fixed_step, linearization_check
 
 from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.model.config_io import apply_overrides
-from electrovesicle.stepping.stepper import BDFStepper, SolverState, linearization_check
+from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
 
 def _free_direction(problem, rng):
@@ -55,7 +56,7 @@ def test_forms_built_before_the_initial_state_see_its_targets(tiny_config):
     problem = PhaseFieldProblem(tiny_config)
     stepper = BDFStepper(problem, 1, 1e-9, 10, 0.8)
     u0 = problem.initial_state()
-    out = stepper.fixed_step(SolverState(0.0, u0), 0.1)
+    out = fixed_step(stepper, SolverState(0.0, u0), 0.1)
     assert out.converged, out.reason
     before, after = problem.functionals(u0), problem.functionals(out.state.u)
     assert after.area == pytest.approx(before.area, rel=1e-10)

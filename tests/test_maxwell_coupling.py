@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import TINY
+from helpers import fixed_step
 
 from electrovesicle import load_preset
 from electrovesicle.fem.maxwell_coupling import interface_weight
@@ -111,7 +112,7 @@ def test_direct_equilibrium_is_a_fixed_point_of_the_flow():
     assert problem.maxwell is not None
     problem.maxwell.update(eq.u)
     moved = float(np.max(np.abs(problem.nodal_C(eq.u) - problem.nodal_C(u0))))
-    outcome = BDFStepper(problem, 1, 1e-12, 20, 0.8).fixed_step(SolverState(0.0, eq.u), 10.0)
+    outcome = fixed_step(BDFStepper(problem, 1, 1e-12, 20, 0.8), SolverState(0.0, eq.u), 10.0)
     assert outcome.state is not None
     step = float(np.max(np.abs(problem.nodal_C(outcome.state.u) - problem.nodal_C(eq.u))))
     assert moved > 1e-4  # the field did deform the initial state

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from helpers import fixed_step
 
 from electrovesicle import load_preset
 from electrovesicle.fem.problem import PhaseFieldProblem
@@ -27,7 +28,7 @@ def _integrate(problem, start, order, t_end, n):
     state = start
     dt = t_end / n
     for _ in range(n):
-        out = stepper.fixed_step(state, dt)
+        out = fixed_step(stepper, state, dt)
         assert out.converged, out.reason
         state = SolverState(out.state.t, out.state.u, out.state.previous)
     return problem.nodal_C(state.u).copy()
@@ -42,7 +43,7 @@ def test_fixed_step_convergence_order(order):
     warm = BDFStepper(problem, 1, 1e-11, 20, 0.8)
     state = SolverState(0.0, u0)
     for _ in range(10):
-        state = warm.fixed_step(state, 0.05).state
+        state = fixed_step(warm, state, 0.05).state
     start = SolverState(0.0, state.u)
     t_end = 0.4
     reference = _integrate(problem, start, 2, t_end, 128)

@@ -1,4 +1,5 @@
-"""Integrands of the electric part of the model (paper eqs 20, 23, 24, 34, 36).
+"""Integrands of the electric part of the model (paper eqs 23, 24, 34, 36; eq 20 is written with P in
+:mod:`electrovesicle.fem.electric_terms`).
 
 Pure functions of NGSolve coefficient functions, without the axisymmetric weight r (as in
 :mod:`electrovesicle.fem.forms`). Units: solver units (length 1 um, energy k, potential 1 V); the
@@ -14,7 +15,6 @@ __all__ = [
     "conductivity",
     "conduction_equation",
     "electrolyte_dielectric_density",
-    "flexoelectric_density",
     "membrane_dielectric_density",
     "permittivity",
 ]
@@ -52,12 +52,3 @@ def membrane_dielectric_density(grad_C: CF, grad_phi: CF, d0: float, b: float, e
 def electrolyte_dielectric_density(C: CF, grad_phi: CF, eps_i: float, eps_o: float) -> CF:
     """F_de density of eq (24): -eps_r(C) |grad phi|^2 / 2."""
     return -0.5 * permittivity(C, eps_i, eps_o) * (grad_phi * grad_phi)
-
-
-def flexoelectric_density(curvature_term: CF, grad_C: CF, grad_phi: CF, d0: float, e11: float) -> CF:
-    """F_fm density of eq (20): -(3 e11 d / (2 sqrt2)) [b lap C + C (1 - C^2) / b] grad phi . grad C.
-
-    Args:
-        curvature_term: b lap C + C (1 - C^2) / b (equal to (1 - C^2) div n / sqrt2 on the profile).
-    """
-    return -3.0 * e11 * d0 / (2.0 * SQRT2) * curvature_term * (grad_phi * grad_C)

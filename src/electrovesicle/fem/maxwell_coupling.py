@@ -1,4 +1,4 @@
-"""Maxwell-stress traction in the gradient flow, ``field.model = "maxwell"`` (issue 6; docs/model.md §12.4).
+"""Maxwell-stress traction in the gradient flow, ``field.model = "maxwell"`` (docs/model.md §12.4).
 
 The outward normal traction t_n of the membrane (:mod:`electrovesicle.fem.maxwell_stress`) does the work
 -int t_n dx_n dA on a displacement dx_n of the interface. With dC = -grad C . dx the term

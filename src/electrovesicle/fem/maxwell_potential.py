@@ -1,4 +1,4 @@
-"""Complex potential of a leaky-dielectric system with a capacitive membrane (issue 6; docs/model.md §12).
+"""Complex potential of a leaky-dielectric system with a capacitive membrane (docs/model.md §12).
 
 Every phase has the complex admittivity kappa* = sigma + i omega eps (S/m); the phasor potential solves
 div(kappa*(C) grad phi) = 0 with phi = +-phi0 on the electrodes (DC: omega = 0, real steady conduction). The
@@ -22,7 +22,7 @@ from typing import Any
 import ngsolve as ng
 
 from ..model.parameters import Config
-from .potential import ELECTRODES
+from .mesh import ELECTRODES
 from .quadrature import conduction_measure
 
 __all__ = [

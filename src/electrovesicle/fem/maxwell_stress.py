@@ -1,4 +1,4 @@
-"""Time-averaged Maxwell stress and the membrane's normal traction (issue 6; docs/model.md §12.3, validation.md §8).
+"""Time-averaged Maxwell stress and the membrane's normal traction (docs/model.md §12.3, validation.md §8).
 
 T = eps (E E - |E|^2 I / 2) for DC, <T> = Re(eps (E E* - |E|^2 I / 2)) / 2 for a phasor E of an AC field. The
 membrane's outward normal traction is the jump of T_nn = c eps (|E_n|^2 - |E_t|^2) (c = 1/2 DC, 1/4 AC) between

@@ -17,7 +17,7 @@ from ngsolve.meshes import MakeStructured2DMesh
 
 __all__ = [
     "BoxMesh",
-    "AXIS",
+    "ELECTRODES",
     "ELECTRODES_AND_WALL",
     "GROWTH",
     "core_edges",
@@ -27,10 +27,11 @@ __all__ = [
     "uniform_edges",
 ]
 
-AXIS = "left"
-"""Boundary r = 0: natural (symmetry) condition for every field."""
+ELECTRODES = "bottom|top"
+"""Boundaries z = -L/2 and z = +L/2, the electrodes: phi = -+phi0 (paper eqs 10-11)."""
 ELECTRODES_AND_WALL = "bottom|right|top"
-"""Boundaries z = -L/2, r = W/2, z = +L/2: C = 1, P = 0 (paper §5.1)."""
+"""Boundaries z = -L/2, r = W/2, z = +L/2: C = 1, P = 0 (paper §5.1). The axis r = 0 ("left") carries the
+natural (symmetry) condition of every field, and the side wall r = W/2 the insulating one of phi."""
 GROWTH = 1.25
 """Largest ratio of neighbouring element edges in the graded part of a mesh."""
 

@@ -17,11 +17,10 @@ import ngsolve as ng
 import numpy as np
 
 from .electric_forms import conduction_equation
+from .mesh import ELECTRODES
 from .quadrature import conduction_measure
 
-__all__ = ["ELECTRODES", "Conductivities", "PotentialSolver", "transmembrane_voltages"]
-
-ELECTRODES = "bottom|top"
+__all__ = ["Conductivities", "PotentialSolver", "transmembrane_voltages"]
 
 
 @dataclass(frozen=True)

@@ -60,7 +60,7 @@ class PhaseFieldProblem:
         self.scalar_space = ng.H1(self.mesh, order=2, dirichlet=ELECTRODES_AND_WALL)
         multiplier = ng.NumberSpace(self.mesh)
         components = [self.scalar_space, self.scalar_space, multiplier, multiplier]
-        # issue 6 hook: in field.model = "maxwell" phi is not an unknown (maxwell_coupling.py)
+        # in field.model = "maxwell" phi is not an unknown: the traction carries the field (maxwell_coupling.py)
         self.field_on = config.field.E0 > 0.0 and config.field.model == "paper"
         self.electric = ElectricTerms(self.nd) if self.field_on else None
         if self.field_on:
@@ -83,7 +83,7 @@ class PhaseFieldProblem:
         self.dx = energy_measure()
         self.dx_constraint = constraint_measure()  # exact for the multiplier rows (quadrature.py)
         self.domain_measure = self.integrate(self.r)  # V_1 / (2 pi)
-        self.maxwell = MaxwellCoupling(self) if config.field.model == "maxwell" else None  # issue 6 hook
+        self.maxwell = MaxwellCoupling(self) if config.field.model == "maxwell" else None
         # V_0 / (2 pi) and A_0 / (2 pi) in solver units; Parameters, so forms built earlier see updates
         self._target_volume = ng.Parameter(0.0)
         self._target_area = ng.Parameter(0.0)
@@ -99,7 +99,7 @@ class PhaseFieldProblem:
         """:meth:`integrate` of several integrands in one pass over the mesh (shared subexpressions once).
 
         ``Integrate`` takes no measure for a vector integrand; ``order=ENERGY_ORDER`` selects the same Gauss
-        rule (the functionals agree bitwise with one ``integrate`` each, 0.6).
+        rule (the functionals agree bitwise with one ``integrate`` each).
         """
         values = ng.Integrate(ng.CoefficientFunction(tuple(integrands)), self.mesh, order=ENERGY_ORDER)
         return [float(v) for v in values]
@@ -220,7 +220,7 @@ class PhaseFieldProblem:
                 a += self.electric.phi_row(C, grad_phi, ng.grad(w)) * r * conduction_measure()
             else:  # staggered: the phi unknown just holds the frozen potential
                 a += (phi - self.frozen_phi) * w * r * dx
-        if self.maxwell is not None:  # issue 6 hook: Maxwell traction, docs/model.md §12.4
+        if self.maxwell is not None:  # the Maxwell traction, docs/model.md §12.4
             a += self.maxwell.c_row(C, v) * r * dx
         volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
         mode, dxc = config.constraints.volume, self.dx_constraint
@@ -234,7 +234,7 @@ class PhaseFieldProblem:
             area_excess = forms.area_density(ng.grad(C), nd.b) - self._target_area / self.domain_measure  # L_2
             a += area_excess * mu * r * dxc
         else:
-            tension = config.constraints.tension / self.scales.tension  # issue 6 hook: fixed gamma (default 0)
+            tension = config.constraints.tension / self.scales.tension  # fixed gamma (default 0)
             a += (gam - tension) * mu * r / self.domain_measure * dxc
         return a
 

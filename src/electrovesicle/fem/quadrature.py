@@ -2,11 +2,10 @@
 
 Gauss rules on the (rectangular) quads: ``ENERGY_ORDER`` integrates the polynomial integrands of the
 phase-field forms exactly (degree <= 9 per direction for Q2 fields times the weight r; 5 x 5 points), so the
-discrete energy's finite-difference derivative equals the assembled residual to round-off. Until 0.4 the
-rule was of order 10 (6 x 6 points); on a randomly perturbed Case I and Case III state the two give the same
-residual, Jacobian and energies to 3e-15 relative, and order 9 makes ``Apply`` 22 % and the linearization 9 %
-faster (docs/performance.md). The conduction
-coefficient (eq 36) contains C^10 and is not polynomial-exact at any practical order; it gets
+discrete energy's finite-difference derivative equals the assembled residual to round-off. A rule of
+order 10 (6 x 6 points) gives the same residual, Jacobian and energies to 3e-15 relative on a randomly perturbed
+Case I and Case III state; order 9 makes ``Apply`` 22 % and the linearization 9 % faster (docs/performance.md).
+The conduction coefficient (eq 36) contains C^10 and is not polynomial-exact at any practical order; it gets
 ``CONDUCTION_ORDER``.
 """
 

@@ -129,7 +129,7 @@ class Checkpointer:
             # and the resumed run factor the same Jacobian (fast scheme, linear_solver.JacobianCache). PARDISO's
             # symbolic analysis is kept: it depends on the sparsity pattern only (linear_solver._register_pardiso),
             # so the resumed run's fresh analysis gives the same factors (a new analysis at each checkpoint cost
-            # 7 % of a field ramp, docs/performance.md 0.6)
+            # 7 % of a field ramp, docs/performance.md)
             if context.solver_reset is not None:
                 context.solver_reset()
         return None

@@ -161,7 +161,7 @@ class Field(_Section):
 
     SECTION = "field"
     E0: float = _p(0.0, "V/m", "applied field strength (peak amplitude for AC)", lo=0, lo_open=False)
-    # issue 6: electromechanics model and AC frequency (docs/model.md section 12)
+    # the Maxwell-stress model and its AC frequency (docs/model.md section 12)
     model: str = _p(
         "paper",
         "-",
@@ -233,7 +233,7 @@ class Constraints(_Section):
         "fixed surface tension gamma when area = free (0: tension-free, the default)",
         lo=0,
         lo_open=False,
-    )  # issue 6: small-deformation checks at fixed tension
+    )  # the small-deformation checks of the maxwell model run at fixed tension
     c1: float = _p(
         1.0e-3,
         "Pa",

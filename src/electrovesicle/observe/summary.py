@@ -19,7 +19,7 @@ def _clean(value: float) -> float | None:
 
 
 def make_summary(result: Result) -> dict[str, Any]:
-    """The summary keys of the issue/README, from a finished :class:`Result`."""
+    """The summary keys (README, Run folder), from a finished :class:`Result`."""
     last = result.history[-1]
     keys = [
         "bending_energy_J",

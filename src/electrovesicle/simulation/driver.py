@@ -57,7 +57,8 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
     """The stepper and step controller of ``time.scheme`` (see :class:`TimeControl`).
 
     reference: paper estimate and rule, full Newton, UMFPACK; paper: the same with one factorization
-    per solve; fast: predictor estimate, elementary controller, factorization kept across solves and steps.
+    per solve; fast: predictor estimate, the step controller of ``time.step_controller`` (predictive by default),
+    factorization kept across solves and steps.
     """
     tc, nd = problem.config.time, problem.nd
     args = (problem, tc.order, tc.newton_tol, tc.newton_max_iter, tc.shrink)
@@ -91,7 +92,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     observers = list(observers or [])
     start = time.perf_counter()
     problem = PhaseFieldProblem(config)
-    if problem.maxwell is not None:  # issue 6 hook: refresh the Maxwell traction after every accepted step
+    if problem.maxwell is not None:  # the Maxwell traction follows every accepted step
         observers.insert(0, problem.maxwell.observer())
     nd, tau = problem.nd, problem.scales.time
     if resume is None:

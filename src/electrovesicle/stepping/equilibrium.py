@@ -1,4 +1,4 @@
-"""Direct equilibrium of the gradient flow: Newton on the stationary residual (issue 6; docs/model.md §12.5).
+"""Direct equilibrium of the gradient flow: Newton on the stationary residual (docs/model.md §12.5).
 
 At a steady state dC/dt = 0, so the state solves R(u) = 0 with the BDF rate and history set to zero; the
 multipliers dp and gamma keep their constraint rows. In the "maxwell" model the traction is lagged exactly as in

@@ -10,7 +10,6 @@ from __future__ import annotations
 import logging
 from dataclasses import dataclass, field
 
-import ngsolve as ng
 import numpy as np
 
 from ..fem.problem import PhaseFieldProblem
@@ -112,6 +111,7 @@ class BDFStepper:
         self.jacobian = JacobianCache(self.form, self.freedofs, solver, policy or RefreshPolicy())
         self._residual = problem.solution.vec.CreateVector()
         self._update = problem.solution.vec.CreateVector()
+        self.predicted: np.ndarray = np.zeros(0)  # the predictor of the last solve (see _prepare)
 
     @property
     def kept_states(self) -> int:
@@ -119,7 +119,12 @@ class BDFStepper:
         return self.order if self.estimate == "predictor" else self.order - 1
 
     def _prepare(self, state: SolverState, dt: float) -> np.ndarray:
-        """Set the BDF coefficients and history for a step of size dt; return the predictor."""
+        """Set the BDF coefficients and history for a step of size dt; return the predictor.
+
+        The predictor (the polynomial through the kept states) is Newton's initial guess and, for the
+        ``"predictor"`` estimate, the value the solution is compared with: :meth:`solve` keeps it in
+        ``self.predicted``.
+        """
         p = self.problem
         times = [state.t] + [t for t, _ in state.previous]
         past_steps = [times[i] - times[i + 1] for i in range(len(times) - 1)]
@@ -135,7 +140,7 @@ class BDFStepper:
     def solve(self, state: SolverState, dt: float) -> tuple[np.ndarray, NewtonStats]:
         """One implicit step of size dt by Newton; the Jacobian is refreshed as the policy says."""
         p = self.problem
-        guess = self._prepare(state, dt)
+        guess = self.predicted = self._prepare(state, dt)
         rate = float(p.rate.Get())
         p.set_solution(guess)
         vec = p.solution.vec
@@ -196,10 +201,12 @@ class BDFStepper:
         if not full.converged or u_full is None:
             return StepOutcome(None, np.inf, False, iterations, factorizations, full.reason)
         if self.estimate == "predictor" and state.previous:
-            used = state.previous[: self.order]
+            # the predictor estimate keeps `order` earlier states, so Newton's guess is the predictor through
+            # all of them (the last order + 1 accepted states)
+            assert len(state.previous) <= self.order, "the predictor estimate keeps order earlier states"
+            used = state.previous
             t_oldest = used[-1][0]
-            predicted = extrapolate([state.t] + [t for t, _ in used], [state.u] + [u for _, u in used], state.t + dt)
-            error = dt / (state.t + dt - t_oldest) * self._relative_max(u_full - predicted, u_full)
+            error = dt / (state.t + dt - t_oldest) * self._relative_max(u_full - self.predicted, u_full)
             order = min(self.order, len(used))
             return StepOutcome(self._advance(state, dt, u_full), error, True, iterations, factorizations, order=order)
         u_short, short = self._guarded_solve(state, self.shrink * dt)
@@ -210,13 +217,6 @@ class BDFStepper:
         error = self._relative_max(u_full - u_short, u_full)
         order = min(self.order, len(state.previous) + 1)
         return StepOutcome(self._advance(state, dt, u_full), error, True, iterations, factorizations, order=order)
-
-    def fixed_step(self, state: SolverState, dt: float) -> StepOutcome:
-        """Advance by dt with one solve and no error estimate (for order studies)."""
-        u, stats = self.solve(state, dt)
-        if not stats.converged:
-            return StepOutcome(None, np.inf, False, stats.iterations, stats.factorizations, stats.reason)
-        return StepOutcome(self._advance(state, dt, u), 0.0, True, stats.iterations, stats.factorizations)
 
 
 def extrapolate(times: list[float], states: list[np.ndarray], t: float) -> np.ndarray:
@@ -229,26 +229,3 @@ def extrapolate(times: list[float], states: list[np.ndarray], t: float) -> np.nd
                 weight *= (t - tj) / (ti - tj)
         out += weight * ui
     return out
-
-
-def linearization_check(
-    problem: PhaseFieldProblem, form: ng.BilinearForm, u: np.ndarray, direction: np.ndarray, eps: float = 1e-6
-) -> float:
-    """Relative difference between the NGSolve Jacobian and a central finite difference of R(u).
-
-    Used by the tests to verify NGSolve's automatic linearization.
-    """
-    vec = problem.solution.vec
-    res_plus, res_minus, jv = vec.CreateVector(), vec.CreateVector(), vec.CreateVector()
-    dvec = vec.CreateVector()
-    dvec.FV().NumPy()[:] = direction
-    problem.set_solution(u)
-    form.AssembleLinearization(vec)
-    jv.data = form.mat * dvec
-    problem.set_solution(u + eps * direction)
-    form.Apply(vec, res_plus)
-    problem.set_solution(u - eps * direction)
-    form.Apply(vec, res_minus)
-    fd = (res_plus.FV().NumPy() - res_minus.FV().NumPy()) / (2 * eps)
-    exact = jv.FV().NumPy()
-    return float(np.linalg.norm(fd - exact)) / max(float(np.linalg.norm(exact)), 1e-300)

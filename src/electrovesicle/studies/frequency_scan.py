@@ -1,4 +1,4 @@
-"""Shape vs AC frequency in the "maxwell" model: ``electrovesicle frequency-scan`` (issue 6; docs/model.md §12).
+"""Shape vs AC frequency in the "maxwell" model: ``electrovesicle frequency-scan`` (docs/model.md §12).
 
 Each frequency is independent (field.model = "maxwell", field.frequency = f, field.E0 = E0), from the configured
 initial state: method "flow" runs the gradient flow to equilibrium or t_end, method "static" solves for the

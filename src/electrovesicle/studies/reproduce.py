@@ -5,7 +5,7 @@ C = -1 blue, and phi maps) and ``comparison.md`` (ours beside the paper's, with 
 time). ``all`` runs every target and writes ``DIR/comparison.md`` (every table) and ``DIR/timings.json``.
 A target whose ``comparison.md`` exists is skipped on ``resume``; an interrupted one continues from its
 checkpoints. The paper's values and classes live in :mod:`electrovesicle.studies.targets`. ``model = "maxwell"``
-reruns the same setups with ``field.model = "maxwell"`` (issue 6's cross-model comparison; e11 then has no
+reruns the same setups with ``field.model = "maxwell"`` (the cross-model comparison; e11 then has no
 effect and F_dm, F_fm, F_de read 0).
 """
 
