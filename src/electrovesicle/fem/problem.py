@@ -1,16 +1,15 @@
 """The discretized problem: Q2 spaces for C and P, multipliers dp and gamma, phi if E0 > 0, residual.
 
 This module owns the mesh, the finite element spaces and the weak forms; it knows nothing of
-time-step control or output. Unknown vector u = (C, P, dp, gamma[, phi[, S]]) in solver units, with
+time-step control or output. How phi enters is :mod:`electrovesicle.fem.potential_coupling`, what a state tells
+(functionals, samples) :mod:`electrovesicle.fem.observation`; both are mixed into :class:`PhaseFieldProblem`.
+Unknown vector u = (C, P, dp, gamma[, phi[, S]]) in solver units, with
 S = Pi(grad phi . grad C) the flexoelectric mixed variable (only when E0 > 0 and e11 != 0).
 The time derivative enters through ``dC/dt = rate * C + history`` where the stepper sets the
 BDF coefficient ``rate`` (a Parameter) and the history GridFunction before each solve.
 """
 
 from __future__ import annotations
-
-import math
-from dataclasses import dataclass
 
 import ngsolve as ng
 import numpy as np
@@ -19,33 +18,20 @@ from ..model.initial import sphere_distance, spheroid_axes, spheroid_distance, t
 from ..model.parameters import Config
 from ..model.scaling import Dimensionless, Scales
 from . import forms
-from .electric_terms import ElectricTerms
 from .maxwell_coupling import MaxwellCoupling
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
-from .potential import Conductivities, PotentialSolver, transmembrane_voltages
+from .observation import Observation
+from .potential_coupling import PotentialCoupling
 from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
 
-__all__ = ["PhaseFieldProblem", "Functionals"]
-
-TWO_PI = 2.0 * math.pi
+__all__ = ["PhaseFieldProblem"]
 
 
-@dataclass(frozen=True)
-class Functionals:
-    """Integral observables of a state, SI units."""
-
-    bending_energy: float  # J, eq (19)
-    flexoelectric_energy: float  # J, eq (20)
-    membrane_dielectric_energy: float  # J, eq (23)
-    electrolyte_dielectric_energy: float  # J, eq (24)
-    area: float  # m^2, eq (26) gradient form
-    volume: float  # m^3, eq (25)
-    osmotic_pressure: float  # Pa
-    surface_tension: float  # N/m
-
-
-class PhaseFieldProblem:
+class PhaseFieldProblem(PotentialCoupling, Observation):
     """Mesh, spaces, initial state and residual of the gradient flow with its constraints.
+
+    The potential of the paper model (:class:`PotentialCoupling`) and what a state tells (:class:`Observation`)
+    are mixed in from their own modules.
 
     Args:
         config: run parameters (SI).
@@ -60,21 +46,7 @@ class PhaseFieldProblem:
         self.scalar_space = ng.H1(self.mesh, order=2, dirichlet=ELECTRODES_AND_WALL)
         multiplier = ng.NumberSpace(self.mesh)
         components = [self.scalar_space, self.scalar_space, multiplier, multiplier]
-        # in field.model = "maxwell" phi is not an unknown: the traction carries the field (maxwell_coupling.py)
-        self.field_on = config.field.E0 > 0.0 and config.field.model == "paper"
-        self.electric = ElectricTerms(self.nd) if self.field_on else None
-        if self.field_on:
-            media = config.media
-            self.potential = PotentialSolver(
-                self.mesh, self.nd.half_height, Conductivities(media.sigma_i, config.membrane.sigma_m, media.sigma_o)
-            )
-            components.append(self.potential.space)  # phi, after (C, P, dp, gamma): they keep their offsets
-        # field.coupling = "staggered": phi is held at the potential of the last accepted C (refresh_potential)
-        self.staggered = self.field_on and config.field.coupling == "staggered"
-        self.frozen_phi = ng.GridFunction(self.potential.space) if self.staggered else None
-        self.flexoelectric = self.electric is not None and self.electric.flexoelectric
-        if self.flexoelectric:
-            components.append(self.scalar_space)  # S, in P's space (the adjoint needs the same space)
+        components += self._field_spaces()  # phi (and S) after (C, P, dp, gamma): they keep their offsets
         self.space = ng.FESpace(components)
         self.solution = ng.GridFunction(self.space)
         self.history = ng.GridFunction(self.scalar_space)
@@ -155,13 +127,7 @@ class PhaseFieldProblem:
             self._impose_outer_value(gC)
         else:
             gC.vec.FV().NumPy()[:] = C_vector
-        if self.field_on:
-            phi = self.potential.solve(gC, self.nd.E0)
-            self.solution.components[4].vec.data = phi.vec
-            if self.frozen_phi is not None:
-                self.frozen_phi.vec.data = phi.vec
-            if self.flexoelectric:
-                self.solution.components[5].vec.data = self.project_S(gC, phi)
+        self._initial_potential(gC)
         self.solution.components[1].vec[:] = 0.0
         self.solution.components[1].vec.data = self.project_P(gC)
         self.solution.components[2].vec[:] = 0.0
@@ -237,80 +203,3 @@ class PhaseFieldProblem:
             tension = config.constraints.tension / self.scales.tension  # fixed gamma (default 0)
             a += (gam - tension) * mu * r / self.domain_measure * dxc
         return a
-
-    def refresh_potential(self, u: np.ndarray) -> np.ndarray:
-        """Staggered coupling: solve phi for the C of u, hold it for the next step and return u with it."""
-        assert self.frozen_phi is not None
-        self.set_solution(u)
-        phi = self.potential.solve(self.solution.components[0], self.nd.E0)
-        self.frozen_phi.vec.data = phi.vec
-        self.solution.components[4].vec.data = phi.vec
-        return self.get_solution()
-
-    def hold_potential(self, u: np.ndarray) -> None:
-        """Staggered coupling: hold the phi stored in u (a resumed run continues with its checkpoint's phi)."""
-        assert self.frozen_phi is not None
-        self.set_solution(u)
-        self.frozen_phi.vec.data = self.solution.components[4].vec
-
-    # ------------------------------------------------------------------ observables
-    def functionals(self, u: np.ndarray) -> Functionals:
-        """Bending energy (eq 19), area (eq 26), volume (eq 25) and multipliers, SI units."""
-        self.set_solution(u)
-        C, P = self.solution.components[0], self.solution.components[1]
-        nd, s = self.nd, self.scales
-        weight = TWO_PI * self.r
-        energies = {"bending": forms.bending_energy_density(P, 1.0, nd.b)}
-        if self.electric is not None:
-            energies = self.electric.energies(C, P, ng.grad(C), ng.grad(self.solution.components[4]))
-        densities = [*energies.values(), forms.area_density(ng.grad(C), nd.b), forms.volume_density(C)]
-        *energy_values, area, volume = self.integrate_many([density * weight for density in densities])
-        value = {key: energy * s.energy for key, energy in zip(energies, energy_values, strict=True)}
-        _, _, dp, gam = self.split(u)
-        return Functionals(
-            bending_energy=value["bending"],
-            flexoelectric_energy=value.get("flexoelectric", 0.0),
-            membrane_dielectric_energy=value.get("membrane_dielectric", 0.0),
-            electrolyte_dielectric_energy=value.get("electrolyte_dielectric", 0.0),
-            area=area * s.area,
-            volume=volume * s.volume,
-            osmotic_pressure=dp * s.pressure,
-            surface_tension=gam * s.tension,
-        )
-
-    def transmembrane_voltages(self, u: np.ndarray) -> tuple[float, float]:
-        """phi inside minus outside at the top and bottom poles (V); (0, 0) without field."""
-        if not self.field_on:
-            return 0.0, 0.0
-        self.set_solution(u)
-        C, phi = self.solution.components[0], self.solution.components[4]
-        top, bottom = transmembrane_voltages(C, phi, self.mesh, self.nd.half_height)
-        return top * self.scales.potential, bottom * self.scales.potential
-
-    def sample_potential(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """phi (V) at points (r, z) in um; zeros without field."""
-        if not self.field_on:
-            return np.zeros_like(r)
-        self.set_solution(u)
-        return self.solution.components[4](self.mesh(r, z)).ravel() * self.scales.potential
-
-    def sample(
-        self, u: np.ndarray, r: np.ndarray, z: np.ndarray, gradient: bool = True, keep_points: bool = False
-    ) -> tuple[np.ndarray, np.ndarray | None]:
-        """C and (if ``gradient``) |grad C| (1/um) at points (r, z) in um (flat arrays).
-
-        With ``keep_points`` the located points are kept and reused while the same points come again (the
-        observation grid of every step): locating 29k points costs 0.02-0.05 s, evaluating them 0.006 s.
-        """
-        self.set_solution(u)
-        C = self.solution.components[0]
-        last = self._located
-        if not keep_points:
-            pts = self.mesh(r, z)
-        else:
-            if last is None or not (np.array_equal(last[0], r) and np.array_equal(last[1], z)):
-                last = self._located = (np.array(r, dtype=float), np.array(z, dtype=float), self.mesh(r, z))
-            pts = last[2]
-        values = C(pts).ravel()
-        grads = ng.Norm(ng.grad(C))(pts).ravel() if gradient else None
-        return values, grads

@@ -1,0 +1,117 @@
+"""What the discretized problem tells about a state: its functionals in SI units and point samples of C and phi.
+
+A mixin of :class:`~electrovesicle.fem.problem.PhaseFieldProblem`: it reads the problem's mesh, spaces and
+solution GridFunction and never changes the state (it loads u into the solution, as every evaluation does).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import ngsolve as ng
+import numpy as np
+
+from ..model.scaling import Dimensionless, Scales
+from . import forms
+from .electric_terms import ElectricTerms
+from .potential import transmembrane_voltages
+
+__all__ = ["Functionals", "Observation"]
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class Functionals:
+    """Integral observables of a state, SI units."""
+
+    bending_energy: float  # J, eq (19)
+    flexoelectric_energy: float  # J, eq (20)
+    membrane_dielectric_energy: float  # J, eq (23)
+    electrolyte_dielectric_energy: float  # J, eq (24)
+    area: float  # m^2, eq (26) gradient form
+    volume: float  # m^3, eq (25)
+    osmotic_pressure: float  # Pa
+    surface_tension: float  # N/m
+
+
+class Observation:
+    """Functionals (eqs 19, 20, 23-26), transmembrane voltages and point samples of a state u (solver units in)."""
+
+    nd: Dimensionless
+    scales: Scales
+    mesh: ng.Mesh
+    solution: ng.GridFunction
+    electric: ElectricTerms | None
+    field_on: bool
+    r: ng.CoefficientFunction
+    _located: tuple[np.ndarray, np.ndarray, object] | None
+
+    if TYPE_CHECKING:
+
+        def set_solution(self, u: np.ndarray) -> None: ...
+        def split(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]: ...
+        def integrate_many(self, integrands: list[ng.CoefficientFunction]) -> list[float]: ...
+
+    def functionals(self, u: np.ndarray) -> Functionals:
+        """Bending energy (eq 19), area (eq 26), volume (eq 25) and multipliers, SI units."""
+        self.set_solution(u)
+        C, P = self.solution.components[0], self.solution.components[1]
+        nd, s = self.nd, self.scales
+        weight = TWO_PI * self.r
+        energies = {"bending": forms.bending_energy_density(P, 1.0, nd.b)}
+        if self.electric is not None:
+            energies = self.electric.energies(C, P, ng.grad(C), ng.grad(self.solution.components[4]))
+        densities = [*energies.values(), forms.area_density(ng.grad(C), nd.b), forms.volume_density(C)]
+        *energy_values, area, volume = self.integrate_many([density * weight for density in densities])
+        value = {key: energy * s.energy for key, energy in zip(energies, energy_values, strict=True)}
+        _, _, dp, gam = self.split(u)
+        return Functionals(
+            bending_energy=value["bending"],
+            flexoelectric_energy=value.get("flexoelectric", 0.0),
+            membrane_dielectric_energy=value.get("membrane_dielectric", 0.0),
+            electrolyte_dielectric_energy=value.get("electrolyte_dielectric", 0.0),
+            area=area * s.area,
+            volume=volume * s.volume,
+            osmotic_pressure=dp * s.pressure,
+            surface_tension=gam * s.tension,
+        )
+
+    def transmembrane_voltages(self, u: np.ndarray) -> tuple[float, float]:
+        """phi inside minus outside at the top and bottom poles (V); (0, 0) without field."""
+        if not self.field_on:
+            return 0.0, 0.0
+        self.set_solution(u)
+        C, phi = self.solution.components[0], self.solution.components[4]
+        top, bottom = transmembrane_voltages(C, phi, self.mesh, self.nd.half_height)
+        return top * self.scales.potential, bottom * self.scales.potential
+
+    def sample_potential(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """phi (V) at points (r, z) in um; zeros without field."""
+        if not self.field_on:
+            return np.zeros_like(r)
+        self.set_solution(u)
+        return self.solution.components[4](self.mesh(r, z)).ravel() * self.scales.potential
+
+    def sample(
+        self, u: np.ndarray, r: np.ndarray, z: np.ndarray, gradient: bool = True, keep_points: bool = False
+    ) -> tuple[np.ndarray, np.ndarray | None]:
+        """C and (if ``gradient``) |grad C| (1/um) at points (r, z) in um (flat arrays).
+
+        With ``keep_points`` the located points are kept and reused while the same points come again (the
+        observation grid of every step): locating 29k points costs 0.02-0.05 s, evaluating them 0.006 s.
+        """
+        self.set_solution(u)
+        C = self.solution.components[0]
+        last = self._located
+        if not keep_points:
+            pts = self.mesh(r, z)
+        else:
+            if last is None or not (np.array_equal(last[0], r) and np.array_equal(last[1], z)):
+                last = self._located = (np.array(r, dtype=float), np.array(z, dtype=float), self.mesh(r, z))
+            pts = last[2]
+        values = C(pts).ravel()
+        grads = ng.Norm(ng.grad(C))(pts).ravel() if gradient else None
+        return values, grads
