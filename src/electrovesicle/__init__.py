@@ -5,11 +5,21 @@ fields" (see docs/model.md). SI units at every public interface.
 """
 
 from ._version import __version__
+from .api import (
+    FrequencyScan,
+    RampResult,
+    TargetResult,
+    frequency_scan,
+    load_config,
+    load_preset,
+    ramp,
+    reproduce,
+    run,
+    with_overrides,
+)
 from .io.results import RunRecord, load_run
-from .model.config_io import load_config, load_preset
 from .model.parameters import Config, ConfigError
 from .observe.records import Result
-from .simulation.run import run
 from .studies.diagram import plot_diagram
 from .studies.sweep import SweepResult, run_sweep
 from .studies.sweep_spec import load_spec
@@ -17,15 +27,22 @@ from .studies.sweep_spec import load_spec
 __all__ = [
     "Config",
     "ConfigError",
+    "FrequencyScan",
+    "RampResult",
     "Result",
     "RunRecord",
+    "SweepResult",
+    "TargetResult",
     "__version__",
+    "frequency_scan",
     "load_config",
     "load_preset",
     "load_run",
     "load_spec",
     "plot_diagram",
+    "ramp",
+    "reproduce",
     "run",
     "run_sweep",
-    "SweepResult",
+    "with_overrides",
 ]

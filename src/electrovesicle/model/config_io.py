@@ -5,13 +5,22 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from .parameters import SECTIONS, Config, ConfigError, toml_key
 from .presets import PRESETS
 
-__all__ = ["config_from_dict", "config_to_dict", "dump_toml", "load_config", "load_preset", "apply_overrides"]
+__all__ = [
+    "apply_overrides",
+    "config_from_dict",
+    "config_to_dict",
+    "dump_toml",
+    "load_config",
+    "load_preset",
+    "with_overrides",
+]
 
 
 def _did_you_mean(name: str, options: list[str]) -> str:
@@ -69,27 +78,46 @@ def _parse_value(text: str) -> Any:
         return text
 
 
+def with_overrides(config: Config, overrides: Mapping[str, Any], source: str = "overrides") -> Config:
+    """``config`` with dotted keys replaced, e.g. ``{"field.E0": 3e4, "mesh.h": 1.5e-6}`` (SI values).
+
+    Validated exactly as ``--set`` is: an unknown section or key, a wrong type or a value out of range raises
+    :class:`ConfigError` naming the key.
+    """
+    data: dict[str, dict[str, Any]] = {}
+    for path, value in overrides.items():
+        if not isinstance(path, str) or "." not in path:
+            raise ConfigError(f"{source}: {path!r} must look like section.key")
+        section, key = path.strip().split(".", 1)
+        data.setdefault(section, {})[key] = value
+    return config_from_dict(data, base=config, source=source)
+
+
 def apply_overrides(config: Config, overrides: list[str], source: str = "--set") -> Config:
     """Apply ``section.key=value`` strings (values parsed as TOML, else taken as strings)."""
-    data: dict[str, dict[str, Any]] = {}
+    pairs: dict[str, Any] = {}
     for item in overrides:
         if "=" not in item or "." not in item.split("=", 1)[0]:
             raise ConfigError(f"{source}: {item!r} must look like section.key=value")
         path, text = item.split("=", 1)
-        section, key = path.strip().split(".", 1)
-        data.setdefault(section, {})[key] = _parse_value(text.strip())
-    return config_from_dict(data, base=config, source=source)
+        pairs[path.strip()] = _parse_value(text.strip())
+    return with_overrides(config, pairs, source)
 
 
-def load_preset(name: str) -> Config:
-    """A named preset (see ``electrovesicle presets``)."""
+def load_preset(name: str, overrides: Mapping[str, Any] | None = None) -> Config:
+    """A named preset (see ``electrovesicle presets``), with optional dotted ``overrides`` (:func:`with_overrides`)."""
     if name not in PRESETS:
         raise ConfigError(f"unknown preset {name!r}{_did_you_mean(name, list(PRESETS))}")
-    return PRESETS[name]
+    return with_overrides(PRESETS[name], overrides) if overrides else PRESETS[name]
 
 
-def load_config(spec: str | Path) -> Config:
-    """A preset name or a TOML file path. A file may name ``preset = "..."`` as its base."""
+def load_config(spec: str | Path, overrides: Mapping[str, Any] | None = None) -> Config:
+    """A preset name or a TOML file path, with optional dotted ``overrides`` (:func:`with_overrides`).
+
+    A file may name ``preset = "..."`` as its base.
+    """
+    if overrides:
+        return with_overrides(load_config(spec), overrides)
     path = Path(spec)
     if path.suffix != ".toml" and str(spec) in PRESETS:
         return load_preset(str(spec))

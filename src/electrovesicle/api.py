@@ -1,0 +1,95 @@
+"""The Python interface of a notebook: ``import electrovesicle as ev``.
+
+Every function takes a :class:`~electrovesicle.model.parameters.Config`, a preset name or a TOML path, and
+optional dotted ``overrides`` (``{"field.E0": 3e4}``) validated as ``--set`` is; each returns the same result
+objects and writes the same folders as its command (``electrovesicle run | ramp | frequency-scan | reproduce``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from .model.config_io import load_config, load_preset, with_overrides
+from .model.parameters import Config, ConfigError
+from .simulation.run import run
+from .studies.frequency_scan import FrequencyScan, parse_frequencies, run_frequency_scan
+from .studies.ramp import RampResult, parse_levels, run_ramp
+from .studies.reproduce import TargetResult, reproduce
+
+__all__ = [
+    "FrequencyScan",
+    "RampResult",
+    "TargetResult",
+    "frequency_scan",
+    "load_config",
+    "load_preset",
+    "ramp",
+    "reproduce",
+    "run",
+    "with_overrides",
+]
+
+
+def _config(config: Config | str | Path, overrides: Mapping[str, Any] | None) -> Config:
+    cfg = load_config(config) if isinstance(config, str | Path) else config
+    return with_overrides(cfg, overrides) if overrides else cfg
+
+
+def ramp(
+    config: Config | str | Path,
+    E0: str | Sequence[float],
+    out: str | Path,
+    overrides: Mapping[str, Any] | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    progress: bool = False,
+) -> RampResult:
+    """A quasi-static field ramp (``electrovesicle ramp``): each level relaxes from the previous level's state.
+
+    Args:
+        config: the base configuration (a Config, a preset name or a TOML path).
+        E0: the levels in V/m, a sequence or ``"START:STOP:STEP"`` (STOP included) or ``"a,b,c"``.
+        out: the ramp folder (one run folder per level, ``ramp.csv``, ``ramp.json``, the montage).
+        overrides: dotted keys applied to ``config`` first.
+        resume: skip finished levels and continue the interrupted one.
+        overwrite: empty a non-empty ``out`` first.
+        progress: a progress bar per level.
+
+    Returns:
+        The :class:`RampResult` (levels, summaries, run folders).
+    """
+    levels = parse_levels(E0) if isinstance(E0, str) else [float(level) for level in E0]
+    if resume and overwrite:
+        raise ConfigError("resume and overwrite exclude each other")
+    return run_ramp(_config(config, overrides), levels, out, resume=resume, overwrite=overwrite, progress=progress)
+
+
+def frequency_scan(
+    config: Config | str | Path,
+    frequencies: str | Sequence[float],
+    E0: float,
+    out: str | Path,
+    overrides: Mapping[str, Any] | None = None,
+    log: bool = False,
+    method: str = "flow",
+) -> FrequencyScan:
+    """Shape against AC frequency in the "maxwell" model (``electrovesicle frequency-scan``).
+
+    Args:
+        config: the base configuration; ``field.model`` is set to "maxwell".
+        frequencies: Hz, a sequence or ``"START:STOP:N"`` (N points; geometric with ``log``).
+        E0: the field amplitude, V/m.
+        out: the scan folder (``frequency_scan.csv``, ``frequency_scan.png``).
+        overrides: dotted keys applied to ``config`` first.
+        method: "flow" (gradient flow at each frequency) or "static" (direct equilibrium solve).
+
+    Returns:
+        The :class:`FrequencyScan` (one row per frequency, the sharp theory's transition frequency).
+    """
+    points = parse_frequencies(frequencies, log) if isinstance(frequencies, str) else [float(f) for f in frequencies]
+    if not E0 >= 0:
+        raise ConfigError(f"--E0 {E0!r}: allowed [0, inf) V/m")
+    cfg = _config(config, {**(overrides or {}), "field.model": "maxwell"})  # as --set ... field.model=maxwell
+    return run_frequency_scan(cfg, points, E0, Path(out), method=method)
