@@ -28,7 +28,7 @@ __all__ = [
 ]
 
 ELECTRODES = "bottom|top"
-"""Boundaries z = -L/2 and z = +L/2, the electrodes: phi = -+phi0 (paper eqs 10-11)."""
+"""Boundaries z = -L/2 and z = +L/2, the electrodes: phi = +phi0 and -phi0 there (paper eqs 10-11)."""
 ELECTRODES_AND_WALL = "bottom|right|top"
 """Boundaries z = -L/2, r = W/2, z = +L/2: C = 1, P = 0 (paper §5.1). The axis r = 0 ("left") carries the
 natural (symmetry) condition of every field, and the side wall r = W/2 the insulating one of phi."""
