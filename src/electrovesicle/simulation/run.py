@@ -1,4 +1,4 @@
-"""The Python entry point: ``electrovesicle.run(config) -> Result``."""
+"""One run: the time loop with its stops, the run folder and checkpoints, and resume (``electrovesicle.run``)."""
 
 from __future__ import annotations
 
