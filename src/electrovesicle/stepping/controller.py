@@ -64,7 +64,7 @@ class ErrorController:
     (error_prev / error)^(1/k)``, with dt_prev and error_prev those of the previous accepted step (rejections
     in between leave them, as in RADAU5), and the smaller of the two proposals is taken. Where the error
     grows from step to step, the step stops growing before the error test fails; this removes 45 % of the
-    rejections of the fig6 ramp (docs/performance.md, 0.6).
+    rejections of the fig6 ramp (docs/performance.md).
     """
 
     rtol: float
