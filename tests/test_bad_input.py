@@ -29,6 +29,9 @@ def _bad_values(f: dataclasses.Field) -> st.SearchStrategy[str]:
             .map(lambda s: f'"{s}"'),
             st.sampled_from(["1", "2.5", "true"]),
         )
+    if m.get("auto"):  # "auto" or a number in range
+        below = st.floats(min_value=-1e6, max_value=m["lo"], allow_nan=False).map(repr)
+        return st.one_of(st.sampled_from(['"abc"', '"Auto"', "true", "[1]", "nan", "inf"]), below)
     if isinstance(f.default, str):
         return st.sampled_from(["1", "2.5", "true", "[1]"])
     options = [wrong_type, st.sampled_from(["nan", "inf", "-inf"])]

@@ -99,3 +99,33 @@ def test_ramp_killed_in_its_second_level_resumes_to_the_same_table(tmp_path):
                 assert math.isclose(float(got[key]), float(value), rel_tol=1e-8), key
             except ValueError:
                 assert got[key] == value, key
+
+
+@pytest.mark.parametrize(
+    ("sets", "code", "first_status"),
+    [
+        # a prolate vesicle whose pole starts 4 b below the top electrode touches it in the first step
+        (["initial.shape=prolate", "initial.z0=1.6e-5"], 0, "stopped: the membrane is"),
+        # no step passes an error test at 1e-9 above a 0.5 s floor
+        (
+            ["time.rtol=1e-9", "time.grow_below=1e-10", "time.dt_min=0.5", "time.dt0=1"],
+            3,
+            "failed: step below dt_min",
+        ),
+    ],
+    ids=["contact", "failure"],
+)
+def test_a_ramp_ends_at_the_first_level_in_contact_or_failure(tmp_path, capsys, sets, code, first_status):
+    out = tmp_path / "ramp"
+    args = ["ramp", "cell", "--E0", "0,1e4,2e4", *SETS, *[a for s in sets for a in ("--set", s)]]
+    assert main([*args, "--out", str(out), "--no-progress"]) == code
+    rows = _rows(out)
+    assert [r["level"] for r in rows] == ["0", "1", "2"]
+    assert rows[0]["status"].startswith(first_status)
+    assert [r["status"] for r in rows[1:]] == ["not run", "not run"]
+    assert not (out / "01_E0_10000").exists()
+    printed = [json.loads(line) for line in capsys.readouterr().out.splitlines() if line.startswith("{")]
+    assert [p["status"] for p in printed[1:]] == ["not run", "not run"]
+    # resuming the ended ramp runs nothing more and gives the same table
+    assert main([*args, "--out", str(out), "--resume", "--no-progress"]) == code
+    assert _rows(out) == rows

@@ -113,9 +113,10 @@ def _cmd_ramp(args: argparse.Namespace) -> int:
     for E0, summary in zip(result.levels, result.summaries, strict=True):
         keys = ("status", "shape_class", "aspect_ratio")
         print(json.dumps({"E0_V_per_m": E0, **{k: summary.get(k) for k in keys}}))
+    for E0 in result.not_run:
+        print(json.dumps({"E0_V_per_m": E0, "status": "not run"}))
     print(f"ramp folder: {out}")
-    failed = len(result.levels) < len(levels) or any(str(s["status"]).startswith("failed") for s in result.summaries)
-    return EXIT_FAILED_RUN if failed else 0
+    return EXIT_FAILED_RUN if result.failed else 0
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:

@@ -49,7 +49,8 @@ def config_from_dict(data: dict[str, Any], base: Config | None = None, source: s
             if key not in by_key:
                 raise ConfigError(f"{source}: unknown key {section}.{key}{_did_you_mean(key, list(by_key))}")
             f = by_key[key]
-            if isinstance(f.default, float) and isinstance(value, int) and not isinstance(value, bool):
+            numeric = isinstance(f.default, float) or f.metadata.get("auto")
+            if numeric and isinstance(value, int) and not isinstance(value, bool):
                 value = float(value)
             kwargs[f.name] = value
         try:

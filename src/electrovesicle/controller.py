@@ -3,11 +3,79 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["Decision", "ErrorController", "PaperController"]
+__all__ = ["Decision", "ErrorController", "PaperController", "initial_step"]
+
+PROBES = 4
+"""Trial solves of :func:`initial_step` at most."""
+PROBE_JUMP = 1.0e3
+"""A probe's step is at most this factor away from the previous probe's."""
+
+
+def initial_step(
+    change: Callable[[float], float | None],
+    rtol: float,
+    shrink: float,
+    safety: float,
+    dt_min: float,
+    dt_max: float,
+    dt_guess: float,
+) -> float:
+    """The first step size, chosen from trial solves as SUNDIALS' CVODE (CVHin) does from its ODE right side.
+
+    The first step of every scheme is tested with the paper's comparison of a step dt with one of
+    ``shrink * dt`` from the same state: for a change of C that grows as dt^alpha that error is
+    ``(1 - shrink^alpha) * delta(dt)``, with delta(dt) the relative change max|C(dt) - C0| / max|C| of one
+    implicit Euler step. The target change is therefore ``safety * rtol / (1 - shrink)`` (alpha = 1, the
+    largest alpha <= 1 gives; an initial layer, alpha < 1, makes the first step's error smaller still).
+    Starting from ``dt_guess``, each probe measures delta, the power alpha is fitted from the last two probes
+    (1 for the first), and the next probe is the step where the fit reaches the target, until a probe lies
+    within a factor two of the target (that probe's step is returned) or :data:`PROBES` solves are spent (the
+    larger of the last fit's step and the largest probe below the target is returned; the error test then
+    decides). A failed probe (Newton, solver) retries ten times smaller, and later probes stay below it.
+
+    Args:
+        change: delta(dt) of one implicit Euler step from the initial state, or None if the solve failed.
+        rtol: the error test's tolerance (``time.rtol``).
+        shrink: the comparison step's factor (``time.shrink``).
+        safety: fraction of the target aimed at (``time.safety``).
+        dt_min: smallest step; dt_max: largest step (solver time units, as dt_guess).
+        dt_guess: first probe.
+
+    Returns:
+        The first step, in [dt_min, dt_max].
+    """
+    target = safety * rtol / (1.0 - shrink)
+    dt = min(max(dt_guess, dt_min), dt_max)
+    passed = 0.0  # largest probe whose change was below the target
+    failed = math.inf  # smallest probe whose solve failed
+    previous: tuple[float, float] | None = None
+    for _ in range(PROBES):
+        delta = change(dt)
+        if delta is None or not math.isfinite(delta):
+            failed = min(failed, dt)
+            dt = max(dt / 10.0, dt_min)
+            continue
+        if 0.5 * target <= delta <= target or (delta < target and dt >= dt_max):
+            return dt
+        if delta < target:
+            passed = max(passed, dt)
+        power = 1.0
+        if previous is not None and previous[1] > 0.0 and delta > 0.0 and previous[0] != dt:
+            power = math.log(delta / previous[1]) / math.log(dt / previous[0])
+            power = min(max(power, 0.1), 2.0)
+        previous = (dt, delta)
+        factor = (target / delta) ** (1.0 / power) if delta > 0.0 else PROBE_JUMP
+        proposal = dt * min(max(factor, 1.0 / PROBE_JUMP), PROBE_JUMP)
+        if proposal >= failed:  # stay below a step whose solve failed
+            proposal = math.sqrt(dt * failed)
+        dt = min(max(proposal, dt_min), dt_max)
+    best = max(passed, dt) if dt < failed else passed
+    return max(best, dt_min)
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from .controller import ErrorController, PaperController
+from .controller import ErrorController, PaperController, initial_step
 from .linear_solver import RefreshPolicy, resolve_solver
 from .migration import MIGRATION_REASON
 from .observables import Snapshot, observe
@@ -27,10 +27,12 @@ from .summary import make_summary
 if TYPE_CHECKING:
     from .checkpoint import Checkpoint
 
-__all__ = ["Context", "Observer", "Result", "RunStats", "make_scheme", "simulate"]
+__all__ = ["INTERRUPTED", "Context", "Observer", "Result", "RunStats", "make_scheme", "simulate"]
 
 log = logging.getLogger(__name__)
 
+INTERRUPTED = "failed: interrupted"
+"""Status of a run stopped by Ctrl-C (resumable from its last checkpoint)."""
 STEADY_REASONS = ("equilibrium", MIGRATION_REASON)
 """Stop reasons that count as converged; any other reason (t_end, contact, failure) does not."""
 FAST_NEWTON_FRACTION = 0.1
@@ -124,6 +126,24 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
     return stepper, ErrorController(tc.rtol, tc.safety, tc.max_growth, tc.shrink, nd.dt_min, nd.dt_max, predictive)
 
 
+def _first_step(stepper: BDFStepper, state: SolverState, problem: PhaseFieldProblem, stats: RunStats) -> float:
+    """``time.dt0``, or the step :func:`~electrovesicle.controller.initial_step` picks from trial solves."""
+    nd, tc = problem.nd, problem.config.time
+    if nd.dt0 is not None:
+        return nd.dt0
+
+    def change(dt: float) -> float | None:
+        delta, newton = stepper.trial_change(state, dt)
+        stats.newton_iterations += newton.iterations
+        stats.factorizations += newton.factorizations
+        return delta
+
+    guess = float(np.sqrt(nd.dt_min * nd.dt_max))
+    dt = initial_step(change, tc.rtol, tc.shrink, tc.safety, nd.dt_min, nd.dt_max, guess)
+    log.debug("first step %.3g s", dt * problem.scales.time)
+    return dt
+
+
 def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpoint | None = None) -> Result:
     """Run the gradient flow from the configured initial state until an observer stops it, a failure, or t_end.
 
@@ -147,8 +167,8 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     if resume is None:
         C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None
         state = SolverState(0.0, problem.initial_state(C0))
-        stats, dt = RunStats(), nd.dt0
-        context = Context(config, problem, state, 0.0, stats, next_dt=dt)
+        stats, dt = RunStats(), 0.0
+        context = Context(config, problem, state, 0.0, stats)
         snapshot = observe(problem, state.u)
         context.history.append(_record(snapshot, 0.0, 0.0, stats, 0))
     else:
@@ -165,6 +185,8 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     context.solver_reset, context.controller_memory = stepper.jacobian.invalidate, controller.memory
     if resume is not None:
         controller.restore(resume.controller_memory)
+    else:
+        dt = context.next_dt = _first_step(stepper, state, problem, stats)
     for obs in observers:
         obs.initialize(context)
     status, converged = "", False
@@ -188,7 +210,11 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
                 stats.rejected_steps += 1
                 log.debug("rejected dt=%.3g s (error %.2e, %s)", attempt * tau, outcome.error, outcome.reason)
                 if decision.next_dt < nd.dt_min:
-                    status = f"failed: step below dt_min after rejection ({outcome.reason or 'error too large'})"
+                    status = (
+                        f"failed: step below dt_min after rejection ({outcome.reason or 'error too large'}): "
+                        f"no step down to time.dt_min = {config.time.dt_min:g} s passed; lower time.dt_min "
+                        "or raise time.rtol"
+                    )
                 dt = decision.next_dt
                 continue
             assert outcome.state is not None
@@ -208,7 +234,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
                     status, converged = reason, reason.startswith(STEADY_REASONS)
                     context.status = status
     except KeyboardInterrupt:
-        status = "failed: interrupted"
+        status = INTERRUPTED
     stats.wall_time_s = wall_before + time.perf_counter() - start
     result = Result(
         config=config,

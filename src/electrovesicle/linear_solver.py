@@ -17,8 +17,19 @@ from dataclasses import dataclass
 from typing import Any
 
 import ngsolve as ng
+import numpy as np
+from netgen.meshing import NgException
 
-__all__ = ["JacobianCache", "RefreshPolicy", "available_solvers", "parallel_section", "resolve_solver", "threads"]
+__all__ = [
+    "SOLVER_ERRORS",
+    "JacobianCache",
+    "RefreshPolicy",
+    "SingularMatrixError",
+    "available_solvers",
+    "parallel_section",
+    "resolve_solver",
+    "threads",
+]
 
 log = logging.getLogger(__name__)
 
@@ -49,8 +60,24 @@ def parallel_section() -> Iterator[None]:
         yield
 
 
+class SingularMatrixError(ArithmeticError):
+    """The Newton matrix could not be factored without perturbing pivots, even with PARDISO's safeguards."""
+
+
+SOLVER_ERRORS: tuple[type[BaseException], ...] = (
+    RuntimeError,
+    ArithmeticError,
+    np.linalg.LinAlgError,
+    NgException,  # e.g. "UmfpackInverse: Numeric factorization failed" for a singular matrix
+)
+"""Exceptions of the linear algebra that a stepper reports as a failed solve (a rejection), not a crash."""
+
 PARDISO_TYPE = "electrovesicle_pardiso"
 """NGSolve inverse type registered by :func:`_register_pardiso` (MKL PARDISO without iterative refinement)."""
+PARDISO_SAFE_TYPE = "electrovesicle_pardiso_safe"
+"""The same with scaling, weighted matching and iterative refinement on: the fallback after perturbed pivots."""
+SAFE_REFINEMENT_STEPS = 4
+"""Iterative refinement steps of the safeguarded factorization (MKL ``iparm[7]``)."""
 
 
 @functools.cache
@@ -70,22 +97,32 @@ def _register_pardiso() -> bool:
         return False
 
     class _Pardiso(MKLPardiso):  # type: ignore[misc]
+        safeguards = False
+        perturbed_pivots = 0
+
         def __init__(self, *args: Any, **kwargs: Any) -> None:
             super().__init__(*args, **kwargs)
-            self._params[7] = 0  # max iterative refinement steps
+            self._params[7] = SAFE_REFINEMENT_STEPS if self.safeguards else 0  # max iterative refinement steps
 
         def _call_pardiso(self, phase: int) -> None:
-            # no scaling and no weighted matching (0.6; NGSolve's Analyze sets iparm[12] = 1 for unsymmetric
-            # matrices just before it calls PARDISO, so they are switched off here): the symbolic analysis then
-            # depends on the sparsity pattern only, and a kept analysis and a fresh one factor the same matrix
-            # bit for bit (resume). Measured in docs/performance.md (0.6) on a fig6 Jacobian: analysis and
-            # factorization 0.41-0.48 -> 0.23-0.25 s, refactorization 0.079 -> 0.055 s, no perturbed pivots,
-            # relative residual 4.1e-15 (5.6e-14 before).
-            self._params[10] = 0
-            self._params[12] = 0
+            # Without safeguards: no scaling and no weighted matching (NGSolve's Analyze sets iparm[12] = 1 for
+            # unsymmetric matrices just before it calls PARDISO, so they are switched off here): the symbolic
+            # analysis then depends on the sparsity pattern only, and a kept analysis and a fresh one factor the
+            # same matrix bit for bit (resume). Measured in docs/performance.md (0.6) on a fig6 Jacobian:
+            # analysis and factorization 0.41-0.48 -> 0.23-0.25 s, refactorization 0.079 -> 0.055 s, relative
+            # residual 4.1e-15 (5.6e-14 before). The price is that a zero pivot is perturbed instead of
+            # permuted away; iparm[13] counts those, and JacobianCache falls back to the safeguarded type.
+            self._params[10] = 1 if self.safeguards else 0
+            self._params[12] = 1 if self.safeguards else 0
             super()._call_pardiso(phase)
+            if phase in (12, 22):  # analysis + factorization, factorization
+                self.perturbed_pivots = int(self._params[13])
+
+    class _SafePardiso(_Pardiso):
+        safeguards = True
 
     ng.la.RegisterInverseType(PARDISO_TYPE, _Pardiso)
+    ng.la.RegisterInverseType(PARDISO_SAFE_TYPE, _SafePardiso)
     return True
 
 
@@ -161,6 +198,7 @@ class JacobianCache:
         self.inverse: Any = None
         self.factored_rate = 0.0
         self.factorizations = 0
+        self.safeguarded_factorizations = 0  # PARDISO refactored with its safeguards after perturbed pivots
         self._factorization: Any = None  # kept PARDISO object: its symbolic analysis serves later refreshes
 
     def invalidate(self) -> None:
@@ -214,15 +252,35 @@ class JacobianCache:
         With PARDISO a kept factorization object is refactored in place (numerical phase only: the
         sparsity pattern of the Jacobian never changes), 0.05-0.1 s instead of 0.34 s on the paper mesh.
         UMFPACK (the reference path) factors from scratch every time.
+
+        A PARDISO factorization that perturbed pivots (a zero pivot the pattern-only ordering could not avoid;
+        its solves are then inaccurate) is replaced by a fresh one with scaling, weighted matching and
+        iterative refinement on, for this Jacobian only: the kept fast analysis still serves the next refresh,
+        so whether the fallback is taken depends on the matrix alone (resume stays bitwise).
+
+        Raises:
+            SingularMatrixError: the safeguarded factorization perturbed pivots too (singular matrix).
+            NgException: UMFPACK could not factor the matrix.
         """
+        self.inverse = None
         self.form.AssembleLinearization(vec)
         if self.solver != "pardiso":
-            self.inverse = self.form.mat.Inverse(self.freedofs, inverse=self.solver)
-        elif self._factorization is not None:
-            self._factorization.Update()
-            self.inverse = self._factorization
+            inverse = self.form.mat.Inverse(self.freedofs, inverse=self.solver)
         else:
-            self._factorization = self.form.mat.Inverse(self.freedofs, inverse=PARDISO_TYPE)
-            self.inverse = self._factorization
+            if self._factorization is not None:
+                self._factorization.Update()
+            else:
+                self._factorization = self.form.mat.Inverse(self.freedofs, inverse=PARDISO_TYPE)
+            inverse = self._factorization
+            if inverse.perturbed_pivots:
+                log.debug("PARDISO perturbed %d pivots; refactoring with safeguards", inverse.perturbed_pivots)
+                inverse = self.form.mat.Inverse(self.freedofs, inverse=PARDISO_SAFE_TYPE)
+                self.safeguarded_factorizations += 1
+                if inverse.perturbed_pivots:
+                    raise SingularMatrixError(
+                        f"singular Newton matrix: {inverse.perturbed_pivots} perturbed pivots with PARDISO's "
+                        "scaling and matching on"
+                    )
+        self.inverse = inverse
         self.factored_rate = rate
         self.factorizations += 1

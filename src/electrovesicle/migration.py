@@ -25,6 +25,7 @@ from .observers import StopObserver
 from .parameters import Config
 
 __all__ = [
+    "CONTACT_REASON",
     "MIGRATION_REASON",
     "BoxContactStop",
     "MigrationWindows",
@@ -223,6 +224,10 @@ class SteadyMigrationStop(StopObserver):
         return f"{MIGRATION_REASON} at {results[0].velocity * 1e9:.3g} um/ks"
 
 
+CONTACT_REASON = "stopped: the membrane is"
+"""Start of the stop reason of :class:`BoxContactStop` (the distance and the wall follow)."""
+
+
 class BoxContactStop(StopObserver):
     """Stop when the C = 0 contour comes within ``gap`` of an electrode or of the side wall.
 
@@ -250,5 +255,5 @@ class BoxContactStop(StopObserver):
         )
         for name, distance in walls:
             if distance < self.gap:
-                return f"stopped: the membrane is {distance * 1e6:.2f} um from the {name}"
+                return f"{CONTACT_REASON} {distance * 1e6:.2f} um from the {name}"
         return None

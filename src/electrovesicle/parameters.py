@@ -31,6 +31,12 @@ __all__ = [
 ]
 
 
+MAX_STEP_GROWTH = 2.414
+"""Largest step growth factor: variable-step BDF2 is zero-stable only for step ratios below 1 + sqrt(2)
+(Grigorieff 1983; Hairer, Norsett & Wanner, Solving ODEs I, III.5)."""
+AUTO = "auto"
+"""The value of a key the solver chooses itself (``time.dt0``)."""
+
 MAX_ELEMENTS_PER_WIDTH = 2.0
 """mesh.h / phase_field.b may not exceed this (h = 3 b already fails to relax; validation.md)."""
 
@@ -48,9 +54,10 @@ def _p(
     lo_open: bool = True,
     choices: tuple[str, ...] | None = None,
     key: str | None = None,
+    auto: bool = False,
 ) -> Any:
-    """Declare a parameter with its unit, allowed range and description."""
-    meta = {"unit": unit, "doc": doc, "lo": lo, "hi": hi, "lo_open": lo_open, "choices": choices}
+    """Declare a parameter with its unit, allowed range and description (``auto``: "auto" or a number)."""
+    meta = {"unit": unit, "doc": doc, "lo": lo, "hi": hi, "lo_open": lo_open, "choices": choices, "auto": auto}
     if key is not None:
         meta["key"] = key
     return field(default=default, metadata=meta)
@@ -66,6 +73,11 @@ def allowed_range(f: dataclasses.Field[Any]) -> str:
     m = f.metadata
     if m.get("choices"):
         return "one of " + ", ".join(repr(c) for c in m["choices"])
+    numbers = _numeric_range(m)
+    return f'"{AUTO}" or {numbers}' if m.get("auto") else numbers
+
+
+def _numeric_range(m: Any) -> str:
     if m.get("lo") is None and m.get("hi") is None:
         return "any"
     lo = "-inf" if m["lo"] is None else f"{m['lo']:g}"
@@ -81,7 +93,12 @@ def _check_field(section: str, obj: Any, f: dataclasses.Field[Any]) -> None:
         if value not in m["choices"]:
             raise ConfigError(f"{name} = {value!r} is not allowed; allowed: {allowed_range(f)}")
         return
-    if isinstance(f.default, str) or f.default is None:
+    if m.get("auto"):
+        if value == AUTO:
+            return
+        if isinstance(value, str):
+            raise ConfigError(f"{name} = {value!r} is not allowed; allowed: {allowed_range(f)} {m['unit']}")
+    elif isinstance(f.default, str) or f.default is None:
         if value is not None and not isinstance(value, str):
             raise ConfigError(f"{name} = {value!r} must be a string")
         return
@@ -248,8 +265,19 @@ class TimeControl(_Section):
     """Adaptive BDF time stepping (paper §5.1)."""
 
     SECTION = "time"
-    dt0: float = _p(40.0, "s", "initial step", lo=0)
-    dt_min: float = _p(0.1, "s", "smallest step; below it the run stops as failed", lo=0)
+    dt0: float | str = _p(
+        AUTO,
+        "s",
+        "first step; auto: chosen from trial solves so that the first error test passes (controller.initial_step)",
+        lo=0,
+        auto=True,
+    )
+    dt_min: float = _p(
+        1.0e-8,
+        "s",
+        "safety floor of the step: a run whose error test fails at every step down to it stops as failed",
+        lo=0,
+    )
     dt_max: float = _p(100.0, "s", "largest step", lo=0)
     t_end: float = _p(2.0e4, "s", "end time if no stop (equilibrium, steady migration, contact) comes first", lo=0)
     equilibrium_tol: float = _p(1.0e-7, "1/s", "stop when |dF/dt| / |F| falls below this", lo=0)
@@ -289,10 +317,18 @@ class TimeControl(_Section):
         choices=("auto", "umfpack", "pardiso"),
     )
     grow_below: float = _p(5.0e-4, "-", "paper rule: grow the step if the error is below this", lo=0)
-    grow: float = _p(1.2, "-", "paper rule: step growth factor", lo=1.0)
+    grow: float = _p(
+        1.2, "-", "paper rule: step growth factor (BDF2 is zero-stable below 1 + sqrt 2)", lo=1.0, hi=MAX_STEP_GROWTH
+    )
     shrink: float = _p(0.8, "-", "paper rule: step reduction after a rejection (and the comparison step)", lo=0, hi=1.0)
     safety: float = _p(0.9, "-", "fast scheme: next dt = dt * safety * (rtol / error)^(1/(order+1))", lo=0, hi=1.0)
-    max_growth: float = _p(2.0, "-", "fast scheme: largest step growth factor per step", lo=1.0)
+    max_growth: float = _p(
+        2.0,
+        "-",
+        "fast scheme: largest step growth factor per step (BDF2 is zero-stable below 1 + sqrt 2)",
+        lo=1.0,
+        hi=MAX_STEP_GROWTH,
+    )
     step_controller: str = _p(
         "predictive",
         "-",
@@ -382,7 +418,9 @@ class Config:
         elif m.core > 0.0:
             raise ConfigError(f"mesh.core = {m.core:g} m needs a graded mesh (mesh.h_far > 0); allowed 0 otherwise")
         t = self.time
-        if not t.dt_min <= t.dt0 <= t.dt_max:
+        if not t.dt_min <= t.dt_max:
+            raise ConfigError(f"time.dt_min = {t.dt_min:g} s must not exceed time.dt_max = {t.dt_max:g} s")
+        if not isinstance(t.dt0, str) and not t.dt_min <= t.dt0 <= t.dt_max:
             raise ConfigError(
                 f"time.dt0 = {t.dt0:g} s must lie in [time.dt_min, time.dt_max] = [{t.dt_min:g}, {t.dt_max:g}] s"
             )

@@ -1,10 +1,15 @@
 """Quasi-static field ramps: each level relaxes to equilibrium from the previous level's final state.
 
-The ramp folder holds one run folder per level (``NN_E0_<value>``), ``ramp.csv`` (one row per finished
-level, the summary keys, rewritten atomically after each level), ``ramp.json`` (the levels and the base
-config, for resume checks) and ``figures/montage.png`` (C maps, the paper's red/blue convention, and
-phi maps of every level). A level is the same resumable run as ``electrovesicle run``, so an
-interrupted ramp resumes inside its current level; finished levels are skipped.
+The ramp folder holds one run folder per level (``NN_E0_<value>``), ``ramp.csv`` (one row per level: the
+summary keys of a finished level, status ``not run`` for the levels after the ramp ended; rewritten atomically
+after each level), ``ramp.json`` (the levels and the base config, for resume checks) and
+``figures/montage.png`` (C maps, the paper's red/blue convention, and phi maps of every level run). A level
+is the same resumable run as ``electrovesicle run``, so an interrupted ramp resumes inside its current level;
+finished levels are skipped.
+
+A ramp ends at the first level that fails or whose vesicle reaches the box (contact, a documented stop of a
+run): the next level would start from a membrane already at the electrode. Contact is a normal end of a
+ramp (:attr:`RampResult.failed` is False); a failed level is not.
 """
 
 from __future__ import annotations
@@ -19,20 +24,49 @@ from typing import Any
 
 from .api import run
 from .config_io import config_from_dict, config_to_dict, differing_keys
+from .driver import INTERRUPTED
+from .migration import CONTACT_REASON
 from .output import atomic_write_text, prepare_run_dir, write_json_atomic
 from .parameters import Config, ConfigError
 from .results import load_run
 
-__all__ = ["RampResult", "level_dir", "parse_levels", "run_ramp"]
+__all__ = ["NOT_RUN", "RampResult", "ends_ramp", "level_dir", "parse_levels", "run_ramp"]
 
 MAX_LEVELS = 200
+NOT_RUN = "not run"
+"""``status`` of the ramp.csv rows of levels after the level that ended the ramp."""
+
+
+def ends_ramp(status: str) -> bool:
+    """Whether a level with this run status ends the ramp (a failure, or contact with the box)."""
+    return status.startswith(("failed", CONTACT_REASON))
 
 
 @dataclass
 class RampResult:
-    levels: list[float]  # V/m
+    """The levels run (V/m), their summaries and folders, and the levels not run after the ramp ended.
+
+    Attributes:
+        levels: field levels run, V/m.
+        summaries: their run summaries.
+        run_dirs: their run folders.
+        not_run: levels after the level that ended the ramp, V/m.
+    """
+
+    levels: list[float]
     summaries: list[dict[str, Any]]
     run_dirs: list[Path]
+    not_run: list[float] = dataclasses.field(default_factory=list)
+
+    @property
+    def failed(self) -> bool:
+        """True if a level failed (contact ends a ramp normally)."""
+        return any(str(s.get("status", "")).startswith("failed") for s in self.summaries)
+
+    @property
+    def end_reason(self) -> str:
+        """The status of the level that ended the ramp early, or "" if every level ran."""
+        return str(self.summaries[-1].get("status", "")) if self.not_run else ""
 
 
 def parse_levels(text: str) -> list[float]:
@@ -85,13 +119,17 @@ def _check_resume(out: Path, base: Config, levels: list[float]) -> None:
         )
 
 
-def _write_table(out: Path, levels: list[float], summaries: list[dict[str, Any]]) -> None:
+def _write_table(out: Path, levels: list[float], summaries: list[dict[str, Any]], ended: bool = False) -> None:
+    """ramp.csv: a row per level run; with ``ended``, a ``not run`` row for each level after the last."""
     buffer = io.StringIO()
     keys = [k for k in summaries[0] if k not in ("version",)]
     writer = csv.DictWriter(buffer, fieldnames=["level", "E0_V_per_m", *[k for k in keys if k != "E0_V_per_m"]])
     writer.writeheader()
     for i, (E0, summary) in enumerate(zip(levels, summaries, strict=False)):
         writer.writerow({"level": i, **{k: summary.get(k) for k in keys}, "E0_V_per_m": E0})
+    if ended:
+        for i in range(len(summaries), len(levels)):
+            writer.writerow({"level": i, "E0_V_per_m": levels[i], "status": NOT_RUN})
     atomic_write_text(out / "ramp.csv", buffer.getvalue())
 
 
@@ -103,7 +141,7 @@ def run_ramp(
     overwrite: bool = False,
     progress: bool = False,
 ) -> RampResult:
-    """Relax ``base`` at each field level in turn (SI: levels in V/m).
+    """Relax ``base`` at each field level in turn (SI: levels in V/m), until a level fails or touches the box.
 
     Raises:
         ConfigError: as :func:`electrovesicle.run`, plus a resume whose levels or base config differ.
@@ -121,19 +159,20 @@ def run_ramp(
         folder = level_dir(out, i, E0)
         cfg = _level_config(base, E0, previous)
         record = load_run(folder) if folder.is_dir() else None
-        if record is not None and record.complete and record.status == "finished" and record.summary:
-            summary = record.summary
+        if record is not None and record.complete and record.summary and record.reason != INTERRUPTED:
+            summary = record.summary  # finished or failed (not Ctrl-C): kept as it is
         else:
             started = folder.is_dir() and (folder / "checkpoint.h5").is_file()
             result = run(cfg, out=folder, progress=progress, resume=started, overwrite=folder.is_dir() and not started)
             summary = result.summary
         summaries.append(summary)
         dirs.append(folder)
-        _write_table(out, levels, summaries)
-        if str(summary.get("status", "")).startswith("failed"):
+        ended = ends_ramp(str(summary.get("status", "")))
+        _write_table(out, levels, summaries, ended=ended)
+        if ended:
             break
         previous = folder
     from .montage import save_montage
 
     save_montage(dirs, [f"E0 = {E0 / 1e3:g} kV/m" for E0 in levels[: len(dirs)]], out / "figures" / "montage.png")
-    return RampResult(levels[: len(dirs)], summaries, dirs)
+    return RampResult(levels[: len(dirs)], summaries, dirs, not_run=levels[len(dirs) :])

@@ -25,7 +25,7 @@ from .montage import save_montage
 from .output import atomic_write_text, prepare_run_dir, write_json_atomic
 from .parameters import Config, ConfigError
 from .presets import PRESETS
-from .ramp import run_ramp
+from .ramp import NOT_RUN, run_ramp
 from .results import load_run
 from .targets import QUICK_MESH_STUDY, QUICK_OVERRIDES, TARGETS, Target
 
@@ -92,10 +92,8 @@ def _reproduce_target(
         ramp_resume = resume and (ramp_out / "ramp.json").is_file()
         result = run_ramp(config, levels, ramp_out, resume=ramp_resume, overwrite=not ramp_resume, progress=progress)
         shutil.copyfile(ramp_out / "figures" / "montage.png", out / f"{target.name}.png")
-        failed = len(result.summaries) < len(levels) or any(
-            str(s.get("status", "")).startswith("failed") for s in result.summaries
-        )
-        return ramp_table(target, result.levels, result.summaries, classes), failed, _solver_wall(result.summaries)
+        summaries = result.summaries + [{"status": NOT_RUN} for _ in result.not_run]
+        return ramp_table(target, levels, summaries, classes), result.failed, _solver_wall(result.summaries)
     summaries, folders, labels = [], [], []
     for i, variant in enumerate(target.variants):
         quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None

@@ -83,7 +83,7 @@ class Dimensionless:
     c0: float
     z0: float
     c1: float
-    dt0: float
+    dt0: float | None  # None: chosen by controller.initial_step
     dt_min: float
     dt_max: float
     t_end: float
@@ -112,7 +112,7 @@ class Dimensionless:
             c0=config.membrane.c0 * s.length,
             z0=config.initial.z0 / s.length,
             c1=config.constraints.c1 / s.pressure,
-            dt0=t.dt0 / s.time,
+            dt0=None if isinstance(t.dt0, str) else t.dt0 / s.time,
             dt_min=t.dt_min / s.time,
             dt_max=t.dt_max / s.time,
             t_end=t.t_end / s.time,

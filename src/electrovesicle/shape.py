@@ -51,15 +51,34 @@ def _pole_curvature(r: np.ndarray, z: np.ndarray, reach: float) -> float:
 
 
 def _half_volumes(r: np.ndarray, z: np.ndarray, z_mid: float) -> tuple[float, float]:
-    """Volumes of the surface of revolution above and below z_mid (profile ordered top to bottom)."""
-    order = np.argsort(z)
+    """Volumes of the solid of revolution above and below the plane z = z_mid (profile from axis to axis).
 
-    def volume(lo: float, hi: float) -> float:
-        # the radius as a function of z along the profile (single-valued for the shapes classified here)
-        zz = np.linspace(lo, hi, 401)
-        return float(np.trapezoid(math.pi * np.interp(zz, z[order], r[order]) ** 2, zz))
+    pi |sum r^2 dz| over the profile's segments clipped to each side of the plane, r^2 integrated exactly on
+    each linear segment as in :func:`~electrovesicle.geometry.contour_geometry`. The cut plane adds nothing
+    (dz = 0 on it), so this holds for any profile, also one whose r(z) is multivalued (a dimple).
+    """
+    r0, r1, z0, z1 = r[:-1], r[1:], z[:-1], z[1:]
+    dz = z1 - z0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_cut = np.where(dz != 0.0, (z_mid - z0) / dz, np.nan)  # segment parameter where it meets the plane
+    r_cut = r0 + np.clip(np.nan_to_num(s_cut), 0.0, 1.0) * (r1 - r0)
 
-    return volume(z_mid, float(z.max())), volume(float(z.min()), z_mid)
+    def segment_volume(ra: np.ndarray, rb: np.ndarray, za: np.ndarray, zb: np.ndarray) -> float:
+        return float(np.sum((ra * ra + ra * rb + rb * rb) / 3.0 * (zb - za)))
+
+    above0, above1 = z0 >= z_mid, z1 >= z_mid
+    # the part of each segment above the plane: whole, none, or from an end to the cut point
+    ra = np.where(above0, r0, r_cut)
+    rb = np.where(above1, r1, r_cut)
+    za = np.where(above0, z0, z_mid)
+    zb = np.where(above1, z1, z_mid)
+    top = segment_volume(ra, rb, za, zb)
+    ra = np.where(~above0, r0, r_cut)
+    rb = np.where(~above1, r1, r_cut)
+    za = np.where(~above0, z0, z_mid)
+    zb = np.where(~above1, z1, z_mid)
+    bottom = segment_volume(ra, rb, za, zb)
+    return math.pi * abs(top), math.pi * abs(bottom)
 
 
 def describe_shape(points: np.ndarray, R0: float) -> ShapeDescriptors:

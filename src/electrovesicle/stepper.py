@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import ngsolve as ng
 import numpy as np
 
-from .linear_solver import JacobianCache, RefreshPolicy, parallel_section
+from .linear_solver import SOLVER_ERRORS, JacobianCache, RefreshPolicy, parallel_section
 from .problem import PhaseFieldProblem
 
 __all__ = ["BDFStepper", "SolverState", "StepOutcome", "bdf_coefficients"]
@@ -175,10 +175,20 @@ class BDFStepper:
         """:meth:`solve`, with a failure of the linear algebra reported as a failed solve."""
         try:
             return self.solve(state, dt)
-        except (RuntimeError, ArithmeticError, np.linalg.LinAlgError) as err:
+        except SOLVER_ERRORS as err:
             log.warning("solve failed at dt=%.3g: %s", dt, err)
             self.jacobian.reset()
             return None, NewtonStats(reason=f"solver error: {err}")
+
+    def trial_change(self, state: SolverState, dt: float) -> tuple[float | None, NewtonStats]:
+        """Relative change max|C(dt) - C| / max|C(dt)| of one implicit solve from ``state`` (None if it failed).
+
+        From a state without history this is an implicit Euler step; the initial-step choice probes with it.
+        """
+        u, stats = self._guarded_solve(state, dt)
+        if u is None or not stats.converged:
+            return None, stats
+        return self._relative_max(u - state.u, u), stats
 
     def _advance(self, state: SolverState, dt: float, u: np.ndarray) -> SolverState:
         keep = self.kept_states

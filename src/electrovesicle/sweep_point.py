@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from .config_io import config_to_dict
+from .driver import INTERRUPTED
 from .output import write_json_atomic
 from .parameters import Config
 from .results import load_run
@@ -89,13 +90,13 @@ def _finished_run(folder: Path) -> tuple[str, str, dict[str, Any] | None]:
     if not folder.is_dir():
         return "pending", "", None
     record = load_run(folder)
-    if not record.complete or record.reason == "failed: interrupted":
+    if not record.complete or record.reason == INTERRUPTED:
         return "pending", "; ".join(record.problems) or record.reason, None
     return record.status, record.reason, record.summary
 
 
 def _ramp_state(folder: Path, levels: list[float]) -> tuple[str, str, dict[str, Any] | None, int]:
-    from .ramp import level_dir
+    from .ramp import ends_ramp, level_dir
 
     summary: dict[str, Any] | None = None
     for i, E0 in enumerate(levels):
@@ -105,6 +106,8 @@ def _ramp_state(folder: Path, levels: list[float]) -> tuple[str, str, dict[str, 
         summary = level_summary
         if status != "finished":
             return "failed", f"level {i} (E0 = {E0:g} V/m): {reason}", summary, i + 1
+        if ends_ramp(reason):  # contact: the ramp ended normally at this level
+            return "finished", f"level {i} (E0 = {E0:g} V/m): {reason}", summary, i + 1
     return "finished", str(summary.get("status", "")) if summary else "", summary, len(levels)
 
 
