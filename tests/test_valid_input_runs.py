@@ -1,0 +1,100 @@
+"""Property-based: every valid configuration in the documented ranges ends with a documented stop, never failed.
+
+Drawn over both presets' field ranges (Cell 0-70 kV/m as in the paper's Fig 6 ramp, Vesicle 0-200 kV/m as
+in Fig 8), the conductivity ratio both ways, e11, c0, the initial reduced volume, the field model and the AC
+frequency, with the default stepping (``time.dt0 = "auto"``) on a coarse mesh and a short ``time.t_end``.
+Hypothesis is derandomized, so every run of the suite draws the same cases.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import pytest
+from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import strategies as st
+
+from electrovesicle.api import run
+from electrovesicle.config_io import apply_overrides, load_preset
+from electrovesicle.driver import STEADY_REASONS
+from electrovesicle.migration import CONTACT_REASON
+
+COARSE_MESH = {
+    "cell": ["mesh.h=2.0e-6", "phase_field.b=1.0e-6"],
+    "vesicle": ["mesh.h=4.0e-6", "phase_field.b=2.0e-6"],
+}
+"""15 x 30 elements on the Cell box, 20 x 40 on the Vesicle box (the ``--quick`` meshes)."""
+E0_RANGE = {"cell": 7.0e4, "vesicle": 2.0e5}
+"""Largest field of each preset's ramp in the paper (V/m)."""
+T_END = 5.0
+"""Simulated seconds per case: the field transients that used to strand runs happen in the first second."""
+DOCUMENTED_STOPS = (*STEADY_REASONS, CONTACT_REASON, "reached t_end")
+
+SLOWEST: list[tuple[float, list[str]]] = []
+log = logging.getLogger(__name__)
+
+
+@st.composite
+def valid_overrides(draw: st.DrawFn) -> tuple[str, list[str]]:
+    """A preset and ``--set`` overrides inside the documented ranges."""
+    preset = draw(st.sampled_from(["cell", "vesicle"]))
+    base = load_preset(preset)
+    sets = [*COARSE_MESH[preset], f"time.t_end={T_END}"]
+    model = draw(st.sampled_from(["paper", "maxwell"]))
+    sets.append(f'field.model="{model}"')
+    sets.append(f"field.E0={draw(st.one_of(st.just(0.0), st.floats(1.0e3, E0_RANGE[preset]))):.6g}")
+    ratio = 10.0 ** draw(st.floats(-1.0, 1.0))  # sigma_i / sigma_o, both ways
+    sets.append(f"media.sigma_i={base.media.sigma_o * ratio:.6g}")
+    sets.append(f"membrane.e11={draw(st.sampled_from([0.0, 2.5e-11, 1.0e-10])):g}")
+    c0_scale = abs(base.membrane.c0)
+    sets.append(f"membrane.c0={draw(st.floats(-c0_scale, c0_scale)):.6g}")
+    shape = draw(st.sampled_from(["sphere", "prolate", "oblate"]))
+    sets.append(f'initial.shape="{shape}"')
+    if shape != "sphere":
+        sets.append(f"initial.reduced_volume={draw(st.floats(0.85, 0.99)):.4f}")
+    if model == "maxwell" and draw(st.booleans()):
+        sets.append(f"field.frequency={10.0 ** draw(st.floats(3.0, 8.0)):.4g}")
+    return preset, sets
+
+
+def _assert_documented_stop(case: tuple[str, list[str]]) -> None:
+    preset, sets = case
+    config = apply_overrides(load_preset(preset), sets)
+    start = time.perf_counter()
+    result = run(config)
+    SLOWEST.append((time.perf_counter() - start, [preset, *sets]))
+    log.info("%.1f s %s: %s", SLOWEST[-1][0], result.status, " ".join(SLOWEST[-1][1]))
+    assert result.status.startswith(DOCUMENTED_STOPS), (result.status, preset, sets)
+    assert result.stats.steps >= 1, (result.status, preset, sets)
+    assert math.isfinite(result.summary["bending_energy_J"])
+
+
+CASES = settings(
+    deadline=None,
+    derandomize=True,
+    database=None,
+    phases=[Phase.generate],  # no shrinking: a failing case is reported as drawn, after one run
+    suppress_health_check=[HealthCheck.too_slow],
+)
+
+
+@settings(CASES, max_examples=4)
+@given(valid_overrides())
+def test_a_few_valid_configurations_end_with_a_documented_stop(case: tuple[str, list[str]]) -> None:
+    _assert_documented_stop(case)
+
+
+@pytest.mark.slow
+@settings(CASES, max_examples=60)
+@given(valid_overrides())
+def test_valid_configurations_end_with_a_documented_stop(case: tuple[str, list[str]]) -> None:
+    _assert_documented_stop(case)
+
+
+def teardown_module() -> None:
+    """Log the slowest case (the closing note quotes it)."""
+    if SLOWEST:
+        seconds, case = max(SLOWEST)
+        print(f"\n{len(SLOWEST)} valid-input runs, slowest {seconds:.1f} s: {' '.join(case)}")
