@@ -113,9 +113,10 @@ def _cmd_ramp(args: argparse.Namespace) -> int:
     for E0, summary in zip(result.levels, result.summaries, strict=True):
         keys = ("status", "shape_class", "aspect_ratio")
         print(json.dumps({"E0_V_per_m": E0, **{k: summary.get(k) for k in keys}}))
+    for E0 in result.not_run:
+        print(json.dumps({"E0_V_per_m": E0, "status": "not run"}))
     print(f"ramp folder: {out}")
-    failed = len(result.levels) < len(levels) or any(str(s["status"]).startswith("failed") for s in result.summaries)
-    return EXIT_FAILED_RUN if failed else 0
+    return EXIT_FAILED_RUN if result.failed else 0
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -200,10 +201,9 @@ def main(argv: list[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or a one-line usage error (2)
         return int(exc.code or 0)
-    logging.basicConfig(
-        level=[logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)],
-        format="%(levelname)s %(name)s: %(message)s",
-    )
+    # -v / -vv raise electrovesicle's own logging; other libraries (matplotlib, h5py) stay at warnings
+    logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
+    logging.getLogger("electrovesicle").setLevel([logging.WARNING, logging.INFO, logging.DEBUG][min(args.verbose, 2)])
     try:
         if args.command == "presets":
             for name, text in PRESET_DESCRIPTIONS.items():

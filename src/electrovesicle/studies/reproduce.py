@@ -26,7 +26,7 @@ from ..model.parameters import Config, ConfigError
 from ..model.presets import PRESETS
 from ..simulation.run import run
 from .comparison import ramp_table, run_table
-from .ramp import run_ramp
+from .ramp import NOT_RUN, run_ramp
 from .targets import QUICK_MESH_STUDY, QUICK_OVERRIDES, TARGETS, Target
 
 __all__ = ["TargetResult", "reproduce", "target_names"]
@@ -92,10 +92,8 @@ def _reproduce_target(
         ramp_resume = resume and (ramp_out / "ramp.json").is_file()
         result = run_ramp(config, levels, ramp_out, resume=ramp_resume, overwrite=not ramp_resume, progress=progress)
         shutil.copyfile(ramp_out / "figures" / "montage.png", out / f"{target.name}.png")
-        failed = len(result.summaries) < len(levels) or any(
-            str(s.get("status", "")).startswith("failed") for s in result.summaries
-        )
-        return ramp_table(target, result.levels, result.summaries, classes), failed, _solver_wall(result.summaries)
+        summaries = result.summaries + [{"status": NOT_RUN} for _ in result.not_run]
+        return ramp_table(target, levels, summaries, classes), result.failed, _solver_wall(result.summaries)
     summaries, folders, labels = [], [], []
     for i, variant in enumerate(target.variants):
         quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None
