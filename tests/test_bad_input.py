@@ -11,7 +11,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from electrovesicle.cli import main
-from electrovesicle.model.parameters import SECTIONS, toml_key
+from electrovesicle.model.declare import toml_key
+from electrovesicle.model.parameters import SECTIONS
 
 FIELDS = [(section, f) for section, cls in SECTIONS.items() for f in dataclasses.fields(cls)]
 KEYS = sorted({f"{section}.{toml_key(f)}" for section, f in FIELDS})

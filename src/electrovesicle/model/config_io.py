@@ -9,7 +9,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from .parameters import SECTIONS, Config, ConfigError, toml_key
+from .declare import toml_key
+from .parameters import SECTIONS, Config, ConfigError
 from .presets import PRESETS
 
 __all__ = [

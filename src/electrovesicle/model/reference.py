@@ -10,7 +10,8 @@ import dataclasses
 import sys
 from pathlib import Path
 
-from .parameters import SECTIONS, Config, allowed_range, toml_key
+from .declare import allowed_range, toml_key
+from .parameters import SECTIONS, Config
 
 __all__ = ["BEGIN", "END", "config_reference", "update_readme"]
 

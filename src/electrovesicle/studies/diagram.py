@@ -22,7 +22,8 @@ from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.lines import Line2D
 
 from ..model.config_io import _did_you_mean
-from ..model.parameters import SECTIONS, ConfigError, toml_key
+from ..model.declare import toml_key
+from ..model.parameters import SECTIONS, ConfigError
 
 __all__ = ["MARKERS", "axis_label", "load_table", "plot_diagram", "save_diagram"]
 

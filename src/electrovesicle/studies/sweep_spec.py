@@ -28,7 +28,8 @@ from pathlib import Path
 from typing import Any
 
 from ..model.config_io import _did_you_mean, config_from_dict, config_to_dict, load_config
-from ..model.parameters import SECTIONS, Config, ConfigError, toml_key
+from ..model.declare import toml_key
+from ..model.parameters import SECTIONS, Config, ConfigError
 from .ramp import parse_levels
 
 __all__ = ["MAX_POINTS", "Point", "SweepSpec", "load_spec", "parse_axis", "point_name"]
