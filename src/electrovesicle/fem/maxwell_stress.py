@@ -10,6 +10,7 @@ kappa*_o E_n^o = kappa*_i E_n^i = Y dV with Y = Gm + i omega Cm and dV the extra
 
 from __future__ import annotations
 
+import functools
 import logging
 from dataclasses import dataclass
 from typing import Any
@@ -37,6 +38,18 @@ MEMBRANE_DOMINANCE = 0.5
 """Below this |kappa| / (|Y| b) (about f > 10 MHz at b = 0.5 um for the Cell set) E_n = Y dV / kappa is unreliable."""
 FACE_OFFSETS = (4.0, 5.0, 6.0)
 """Distances (in b) from the C = 0 contour at which the bulk potential is sampled; C = +-0.993 at 4 b."""
+
+
+@functools.cache
+def _warn_weak_membrane(frequency: float, dominance: float) -> None:
+    """Warn once per process and setting (the traction is refreshed every step with the same parameters)."""
+    log.warning(
+        "maxwell traction at %.3g Hz: the membrane no longer dominates the layer's impedance "
+        "(|kappa| / (|Y| b) = %.2f < %.1f); the face reconstruction is not validated here (validation.md §8)",
+        frequency,
+        dominance,
+        MEMBRANE_DOMINANCE,
+    )
 
 
 def stress_tensor(eps: CF, E: CF, ac: bool) -> CF:
@@ -149,13 +162,7 @@ def interface_traction(
     um = 1.0e-6
     dominance = min(abs(ki), abs(ko)) / (abs(Y) * b * um)
     if dominance < MEMBRANE_DOMINANCE:
-        log.warning(
-            "maxwell traction at %.3g Hz: the membrane no longer dominates the layer's impedance "
-            "(|kappa| / (|Y| b) = %.2f < %.1f); the face reconstruction is not validated here (validation.md §8)",
-            media.frequency,
-            dominance,
-            MEMBRANE_DOMINANCE,
-        )
+        _warn_weak_membrane(media.frequency, dominance)
     Et_o = -np.gradient(phi_o, arclength * um)
     Et_i = -np.gradient(phi_i, arclength * um)
     En_o, En_i = Y * tmv / ko, Y * tmv / ki
