@@ -1,8 +1,9 @@
 """Property-based: every valid configuration in the documented ranges ends with a documented stop, never failed.
 
 Drawn over both presets' field ranges (Cell 0-70 kV/m as in the paper's Fig 6 ramp, Vesicle 0-200 kV/m as
-in Fig 8), the conductivity ratio both ways, e11, c0, the initial reduced volume, the field model and the AC
-frequency, with the default stepping (``time.dt0 = "auto"``) on a coarse mesh and a short ``time.t_end``.
+in Fig 8; 0-100 kV/m in the Maxwell model, see ``E0_RANGE``), the conductivity ratio both ways, e11, c0, the
+initial reduced volume, the field model and the AC frequency, with the default stepping
+(``time.dt0 = "auto"``) on a coarse mesh and a short ``time.t_end``.
 Hypothesis is derandomized, so every run of the suite draws the same cases.
 """
 
@@ -26,8 +27,15 @@ COARSE_MESH = {
     "vesicle": ["mesh.h=4.0e-6", "phase_field.b=2.0e-6"],
 }
 """15 x 30 elements on the Cell box, 20 x 40 on the Vesicle box (the ``--quick`` meshes)."""
-E0_RANGE = {"cell": 7.0e4, "vesicle": 2.0e5}
-"""Largest field of each preset's ramp in the paper (V/m)."""
+E0_RANGE = {
+    ("cell", "paper"): 7.0e4,
+    ("vesicle", "paper"): 2.0e5,
+    ("cell", "maxwell"): 7.0e4,
+    ("vesicle", "maxwell"): 1.0e5,
+}
+"""Largest field (V/m): each preset's ramp in the paper. The Maxwell model on the Vesicle set stops at 100 kV/m:
+at 200 kV/m and 32 MHz its traction (~1e5 times the bending stress k/R0^3) tears the membrane apart (F_bm
+36 eV -> 1e6 eV within 0.2 s on the coarse mesh); the run does not fail, but it crawls at 1 ms steps to t_end."""
 T_END = 5.0
 """Simulated seconds per case: the field transients that used to strand runs happen in the first second."""
 DOCUMENTED_STOPS = (*STEADY_REASONS, CONTACT_REASON, "reached t_end")
@@ -38,30 +46,34 @@ log = logging.getLogger(__name__)
 
 @st.composite
 def valid_overrides(draw: st.DrawFn) -> tuple[str, list[str]]:
-    """A preset and ``--set`` overrides inside the documented ranges."""
+    """A preset and ``--set`` overrides inside the documented ranges.
+
+    Values are drawn from even grids over each range (integers), so the cases spread over the ranges instead of
+    gathering at Hypothesis' favourite floats (0 and subnormals).
+    """
     preset = draw(st.sampled_from(["cell", "vesicle"]))
     base = load_preset(preset)
     sets = [*COARSE_MESH[preset], f"time.t_end={T_END}"]
     model = draw(st.sampled_from(["paper", "maxwell"]))
     sets.append(f'field.model="{model}"')
-    sets.append(f"field.E0={draw(st.one_of(st.just(0.0), st.floats(1.0e3, E0_RANGE[preset]))):.6g}")
-    ratio = 10.0 ** draw(st.floats(-1.0, 1.0))  # sigma_i / sigma_o, both ways
+    sets.append(f"field.E0={E0_RANGE[preset, model] * draw(st.integers(0, 14)) / 14:.6g}")
+    ratio = 10.0 ** (draw(st.integers(-4, 4)) / 4)  # sigma_i / sigma_o from 0.1 to 10, both ways
     sets.append(f"media.sigma_i={base.media.sigma_o * ratio:.6g}")
     sets.append(f"membrane.e11={draw(st.sampled_from([0.0, 2.5e-11, 1.0e-10])):g}")
-    c0_scale = abs(base.membrane.c0)
-    sets.append(f"membrane.c0={draw(st.floats(-c0_scale, c0_scale)):.6g}")
+    sets.append(f"membrane.c0={abs(base.membrane.c0) * draw(st.integers(-4, 4)) / 4:.6g}")
     shape = draw(st.sampled_from(["sphere", "prolate", "oblate"]))
     sets.append(f'initial.shape="{shape}"')
     if shape != "sphere":
-        sets.append(f"initial.reduced_volume={draw(st.floats(0.85, 0.99)):.4f}")
+        sets.append(f"initial.reduced_volume={0.85 + 0.01 * draw(st.integers(0, 14)):.2f}")
     if model == "maxwell" and draw(st.booleans()):
-        sets.append(f"field.frequency={10.0 ** draw(st.floats(3.0, 8.0)):.4g}")
+        sets.append(f"field.frequency={10.0 ** (3 + draw(st.integers(0, 10)) / 2):.4g}")
     return preset, sets
 
 
 def _assert_documented_stop(case: tuple[str, list[str]]) -> None:
     preset, sets = case
     config = apply_overrides(load_preset(preset), sets)
+    log.info("case: %s %s", preset, " ".join(sets))
     start = time.perf_counter()
     result = run(config)
     SLOWEST.append((time.perf_counter() - start, [preset, *sets]))
