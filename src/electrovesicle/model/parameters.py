@@ -183,7 +183,7 @@ class TimeControl(Section):
     dt0: float | str = param(
         AUTO,
         "s",
-        "first step; auto: chosen from trial solves so that the first error test passes (controller.initial_step)",
+        "first step; auto: chosen from trial solves so that the first error test passes (stepping.controller.initial_step)",
         lo=0,
         auto=True,
     )
