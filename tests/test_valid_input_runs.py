@@ -38,6 +38,9 @@ at 200 kV/m and 32 MHz its traction (~1e5 times the bending stress k/R0^3) tears
 36 eV -> 1e6 eV within 0.2 s on the coarse mesh); the run does not fail, but it crawls at 1 ms steps to t_end."""
 T_END = 5.0
 """Simulated seconds per case: the field transients that used to strand runs happen in the first second."""
+# AC frequencies stop at 1 MHz: above about 10 MHz (coarse meshes: lower) the membrane no longer dominates the
+# layer's impedance, the Maxwell traction's face reconstruction is not validated (the run warns; validation.md
+# §8), and on the Vesicle set at 100 kV/m and 32 MHz it tears the membrane apart: the run goes on, at 1 ms steps.
 DOCUMENTED_STOPS = (*STEADY_REASONS, CONTACT_REASON, "reached t_end")
 
 SLOWEST: list[tuple[float, list[str]]] = []
@@ -66,7 +69,7 @@ def valid_overrides(draw: st.DrawFn) -> tuple[str, list[str]]:
     if shape != "sphere":
         sets.append(f"initial.reduced_volume={0.85 + 0.01 * draw(st.integers(0, 14)):.2f}")
     if model == "maxwell" and draw(st.booleans()):
-        sets.append(f"field.frequency={10.0 ** (3 + draw(st.integers(0, 10)) / 2):.4g}")
+        sets.append(f"field.frequency={10.0 ** (3 + draw(st.integers(0, 6)) / 2):.4g}")  # 1 kHz - 1 MHz
     return preset, sets
 
 
