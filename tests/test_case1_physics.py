@@ -1,27 +1,35 @@
-"""Slow physics checks: Case I relaxation invariants on the coarse mesh (REFERENCES.md §1)."""
+"""Case I relaxation invariants on the coarse mesh (REFERENCES.md §1): area and volume held, energy never rising.
+
+The fast-scheme fixture runs to equilibrium in about 3 s (62 rows), so these checks are in the fast suite; the
+paper scheme (303 rows, about 50 s) holds the area far more tightly and is checked in the slow suite.
+"""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import COARSE
 
-from electrovesicle import run
+from electrovesicle import load_preset, run
 from electrovesicle.config_io import apply_overrides
 
-pytestmark = pytest.mark.slow
+
+def _case1(scheme: str):
+    return run(apply_overrides(load_preset("cell-case1"), [*COARSE, f"time.scheme={scheme}"]))
 
 
 @pytest.fixture(scope="module")
 def case1_coarse():
-    from conftest import COARSE
-
-    from electrovesicle import load_preset
-
-    return run(apply_overrides(load_preset("cell-case1"), COARSE))
+    return _case1("fast")
 
 
 def _column(result, key):
     return np.array([row[key] for row in result.history])
+
+
+def _drift(result, key):
+    values = _column(result, key)
+    return float(np.max(np.abs(values / values[0] - 1)))
 
 
 def test_reaches_equilibrium(case1_coarse):
@@ -29,16 +37,30 @@ def test_reaches_equilibrium(case1_coarse):
 
 
 def test_area_functional_is_held(case1_coarse):
-    area = _column(case1_coarse, "area_functional_m2")
-    assert np.max(np.abs(area / area[0] - 1)) <= 1e-4
+    """Fast scheme: measured largest drift 5.3e-6 (2026-12-15); tolerance 2e-5 (was 1e-4)."""
+    assert _drift(case1_coarse, "area_functional_m2") <= 2e-5
 
 
 def test_volume_functional_is_held(case1_coarse):
-    volume = _column(case1_coarse, "volume_functional_m3")
-    assert np.max(np.abs(volume / volume[0] - 1)) <= 1e-6
+    """Hard volume constraint: measured 9.0e-14 (round-off over 62 steps); tolerance 4e-13 (was 1e-6)."""
+    assert _drift(case1_coarse, "volume_functional_m3") <= 4e-13
 
 
 def test_bending_energy_never_increases(case1_coarse):
+    """F_bm falls at every accepted step: measured largest relative change -1.9e-6 (the smallest decrease);
+    required < 0 (was <= 1e-10)."""
     energy = _column(case1_coarse, "bending_energy_J")
     increase = np.max(np.diff(energy) / energy[:-1])
-    assert increase <= 1e-10, f"largest relative increase {increase:.2e}"
+    assert increase < 0.0, f"largest relative increase {increase:.2e}"
+
+
+@pytest.mark.slow
+def test_paper_scheme_holds_area_and_volume_to_round_off():
+    """Paper scheme (Newton to convergence each step): measured area drift 1.8e-11, volume 2.3e-13, largest relative
+    energy change -3.2e-6; tolerances 5e-11, 1e-12 and < 0."""
+    result = _case1("paper")
+    assert result.status == "equilibrium"
+    assert _drift(result, "area_functional_m2") <= 5e-11
+    assert _drift(result, "volume_functional_m3") <= 1e-12
+    energy = _column(result, "bending_energy_J")
+    assert np.max(np.diff(energy) / energy[:-1]) < 0.0

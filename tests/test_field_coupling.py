@@ -82,8 +82,12 @@ def test_energies_have_the_papers_signs_and_e11_breaks_symmetry():
     p2, u2, f2 = results["cell-case2"]
     p3, u3, f3 = results["cell-case3"]
     assert f2.membrane_dielectric_energy < 0 and f2.electrolyte_dielectric_energy < 0
-    assert f2.flexoelectric_energy == 0.0
     assert f3.flexoelectric_energy < 0
+    # F_fm = 0 for e11 = 0: eq (20) is linear in e11, so on Case III's state e11 / 2 gives half of it and
+    # e11 -> 0 gives 0 (measured relative difference 0 to round-off; tolerance 1e-10). Case II carries no S field.
+    half = _problem("cell-case3", ["membrane.e11=5e-11"])
+    assert half.functionals(u3).flexoelectric_energy == pytest.approx(0.5 * f3.flexoelectric_energy, rel=1e-10)
+    assert not p2.flexoelectric and p3.flexoelectric
     r = np.linspace(0.0, 12.0, 25)
     z = np.linspace(2.0, 14.0, 25)
     rr, zz = np.meshgrid(r, z)

@@ -2,6 +2,8 @@
 
 Box of half-size 10 R, graded mesh (h = b/2 near the sphere), b = 0.5 and 0.25 um, Richardson extrapolation b -> 0
 (the diffuse layer acts as a slightly larger sphere: first-order error in b). One module fixture solves all cases.
+The references are the exact three-layer solution (REFERENCES.md §2) with complex admittivities
+(test_maxwell_references.py), not the package's own sharp formulas.
 """
 
 from __future__ import annotations
@@ -10,16 +12,12 @@ import ngsolve as ng
 import numpy as np
 import pytest
 from ngsolve.meshes import MakeStructured2DMesh
+from test_maxwell_references import three_layer, three_layer_t2, three_layer_transition_frequency
 from test_potential import graded_nodes
 
 from electrovesicle.initial import sphere_distance, tanh_profile
 from electrovesicle.maxwell_potential import LeakyMedia, MaxwellPotentialSolver, sharp_sphere_coefficients
-from electrovesicle.maxwell_stress import (
-    interface_traction,
-    legendre_amplitudes,
-    sharp_sphere_traction,
-    sharp_transition_frequency,
-)
+from electrovesicle.maxwell_stress import interface_traction, legendre_amplitudes, sharp_transition_frequency
 
 CELL = LeakyMedia(0.3, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
 R, E0, HALF = 10.0, 0.01, 100.0  # um, V/um, um
@@ -64,31 +62,42 @@ def _richardson(values):
     return 2 * values[WIDTHS[1]] - values[WIDTHS[0]]
 
 
+# Richardson b -> 0 against the three-layer solution, measured (2026-12-15): TMV 0.55 %, 1.10 %, 0.94 %, 0.75 %;
+# t2 +0.077 %, +1.55 %, +0.50 %, -1.91 % at DC, 100 kHz, 500 kHz, 2 MHz. Tolerances 2-5x these, except where the
+# former tolerance was already closer (100 kHz and 2 MHz t2, 100 kHz TMV: kept, not loosened).
+TMV_TOLERANCE = {0.0: 0.015, 1e5: 0.02, 5e5: 0.02, 2e6: 0.02}
+T2_TOLERANCE = {0.0: 0.003, 1e5: 0.025, 5e5: 0.015, 2e6: 0.025}
+
+
 @pytest.mark.parametrize("frequency", FREQUENCIES)
 def test_sphere_tmv_against_sharp_complex_formula(solutions, frequency):
-    """Pole TMV / (E0 R) vs f = (3/2) / (1 + Y R (1/k_i + 1/(2 k_o))): first order in b, extrapolated within 2 %."""
-    f_sharp = sharp_sphere_coefficients(R * 1e-6, CELL.with_frequency(frequency))[2]
+    """Pole TMV / (E0 R) vs the three-layer f: first order in b, extrapolated within TMV_TOLERANCE."""
+    f_sharp = three_layer(CELL.with_frequency(frequency))[2]
     values = {b: solutions[b, frequency][0] for b in WIDTHS}
     errors = [abs(values[b] / f_sharp - 1) for b in WIDTHS]
     assert errors[1] < errors[0]  # b -> 0 trend
-    assert abs(_richardson(values) / f_sharp - 1) < 0.02, (values, f_sharp)
+    assert abs(_richardson(values) / f_sharp - 1) < TMV_TOLERANCE[frequency], (values, f_sharp)
 
 
 @pytest.mark.parametrize("frequency", FREQUENCIES)
 def test_sphere_traction_p2_against_leaky_dielectric_theory(solutions, frequency):
-    """P2 amplitude of the normal traction (Pa at E0 = 10 kV/m) vs eq V8.4: extrapolated b -> 0 within 2.5 %."""
-    t2_sharp = sharp_sphere_traction(R * 1e-6, E0 * 1e6, CELL.with_frequency(frequency))[1]
+    """P2 amplitude of the normal traction (Pa at E0 = 10 kV/m) vs the three-layer t2: extrapolated b -> 0 within
+    T2_TOLERANCE."""
+    t2_sharp = three_layer_t2(CELL.with_frequency(frequency), E0 * 1e6, R * 1e-6)
     values = {b: solutions[b, frequency][1] for b in WIDTHS}
     errors = [abs(values[b] / t2_sharp - 1) for b in WIDTHS]
     assert errors[1] < errors[0]
-    assert abs(_richardson(values) / t2_sharp - 1) < 0.025, (values, t2_sharp)
+    assert abs(_richardson(values) / t2_sharp - 1) < T2_TOLERANCE[frequency], (values, t2_sharp)
 
 
 def test_sphere_traction_is_up_down_symmetric(solutions):
-    """The traction is even in cos(theta) (the field reverses, the stress does not)."""
+    """The traction is even in cos(theta) (the field reverses, the stress does not).
+
+    Measured 5.8e-13 of the largest value (round-off on the up-down symmetric mesh); tolerance 1e-11, loose at
+    round-off level because it depends on the linear solver's operation order."""
     for b in WIDTHS:
         t = solutions[b, 0.0][2].traction
-        assert np.max(np.abs(t - t[::-1])) < 1e-3 * np.max(np.abs(t))
+        assert np.max(np.abs(t - t[::-1])) < 1e-11 * np.max(np.abs(t))
 
 
 def _diffuse_t2(mesh, b, media):
@@ -115,24 +124,27 @@ def diffuse_transition_frequency(b, media, guess):
 
 @pytest.mark.parametrize("ratio", [0.25, 0.1])
 def test_prolate_oblate_transition_frequency_against_theory(ratio):
-    """t2 changes sign at omega tau_m = (2 + x) / (2 sqrt(1 - x^2)) (validation.md §9; exact root of eq V8.4 used).
+    """t2 changes sign at the root of the three-layer t2(f) (validation.md §9; 565.3 and 220.6 kHz).
 
-    Diffuse roots at b = 0.5 and 0.25 um, Richardson b -> 0: within 3 %."""
+    Diffuse roots at b = 0.5 and 0.25 um, Richardson b -> 0, measured (2026-12-15) +0.62 % (x = 0.25) and +0.40 %
+    (x = 0.1) from the three-layer root: tolerance 1.5 %. The package's sharp root (the secant's start) is checked
+    against the closed form (V9.1) as before and against the three-layer root in test_maxwell_references.py."""
     media = LeakyMedia(1.2 * ratio, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
+    reference = three_layer_transition_frequency(media, R * 1e-6)
     f_sharp = sharp_transition_frequency(R * 1e-6, media)
     tau = media.charging_time(R * 1e-6)
     closed = (2 + ratio) / (2 * np.sqrt(1 - ratio**2)) / (2 * np.pi * tau)
     assert abs(f_sharp / closed - 1) < 0.015  # the closed form neglects Gm and eps / sigma
     roots = {b: diffuse_transition_frequency(b, media, f_sharp) for b in WIDTHS}
     extrapolated = 2 * roots[WIDTHS[1]] - roots[WIDTHS[0]]
-    assert abs(roots[WIDTHS[1]] / f_sharp - 1) < abs(roots[WIDTHS[0]] / f_sharp - 1)
-    assert abs(extrapolated / f_sharp - 1) < 0.03, (roots, f_sharp)
+    assert abs(roots[WIDTHS[1]] / reference - 1) < abs(roots[WIDTHS[0]] / reference - 1)
+    assert abs(extrapolated / reference - 1) < 0.015, (roots, reference)
 
 
 def test_membrane_charging_time_is_reproduced(solutions):
     """tau' = Im(f(0) / f(omega)) / omega at 100 kHz from the diffuse pole TMV vs the sharp tau_m / (1 + R Gm (...)).
 
-    First order in b (+29 % at b = 0.5, +15 % at 0.25 um); extrapolated b -> 0 within 1 %."""
+    First order in b (+29 % at b = 0.5, +15 % at 0.25 um); extrapolated b -> 0 measured +0.15 %, tolerance 0.5 %."""
     omega = 2 * np.pi * 1e5
     sharp = (
         sharp_sphere_coefficients(R * 1e-6, CELL)[2] / sharp_sphere_coefficients(R * 1e-6, CELL.with_frequency(1e5))[2]
@@ -143,4 +155,4 @@ def test_membrane_charging_time_is_reproduced(solutions):
     assert tau_sharp == pytest.approx(tau_prime, rel=1e-3)
     taus = {b: (solutions[b, 0.0][0] / solutions[b, 1e5][0]).imag / omega for b in WIDTHS}
     assert abs(taus[WIDTHS[1]] / tau_sharp - 1) < abs(taus[WIDTHS[0]] / tau_sharp - 1)
-    assert abs(_richardson(taus) / tau_sharp - 1) < 0.01, (taus, tau_sharp)
+    assert abs(_richardson(taus) / tau_sharp - 1) < 0.005, (taus, tau_sharp)

@@ -47,6 +47,11 @@ def test_override_parses_toml_values():
         ("mesh.h_far=5e-7", ["mesh.h_far", "[mesh.h, min(W, L)/4]"]),
         ("mesh.h_far=3e-6", ["mesh.core", "[R0 + 4 b + |z0|, min(W, L)/2 - 4 mesh.h]"]),
         ("mesh.core=1.4e-5", ["mesh.core", "mesh.h_far > 0"]),
+        # the cross-field rules: the interface spans about one element, fits the vesicle, and the paper's
+        # growth threshold lies below the rejection threshold
+        ("mesh.h=1.01e-6", ["mesh.h", "2 * phase_field.b"]),
+        ("phase_field.b=2.01e-6", ["phase_field.b", "0.2 * geometry.R0"]),
+        ("time.grow_below=1.01e-3", ["time.grow_below", "time.rtol"]),
     ],
 )
 def test_bad_values_give_one_line_naming_the_key(override, words):
@@ -108,3 +113,12 @@ def test_readme_reference_is_current():
     text = (ROOT / "README.md").read_text()
     block = text.split(BEGIN, 1)[1].split(END, 1)[0].strip()
     assert block == config_reference()
+
+
+@pytest.mark.parametrize(
+    "overrides",
+    [["mesh.h=1.0e-6"], ["phase_field.b=2.0e-6", "mesh.h=2.0e-6"], ["time.grow_below=1.0e-3"]],
+)
+def test_cross_field_rules_accept_their_limits(overrides):
+    """h = 2 b, b = 0.2 R0 and grow_below = rtol are allowed: the rules reject only beyond them."""
+    apply_overrides(load_preset("cell"), overrides)

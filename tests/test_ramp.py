@@ -5,14 +5,13 @@ from __future__ import annotations
 import csv
 import json
 import math
-import os
-import signal
 import subprocess
 import sys
-import time
 
+import numpy as np
 import pytest
 from conftest import TINY
+from test_resume import kill_after_rows
 
 from electrovesicle import ConfigError
 from electrovesicle.cli import main
@@ -79,17 +78,16 @@ def test_ramp_killed_in_its_second_level_resumes_to_the_same_table(tmp_path):
 
     reference = tmp_path / "reference"
     subprocess.run(cli(reference), check=True, capture_output=True)
+    level = "01_E0_10000"
+    with open(reference / level / "history.csv") as f:
+        total = len(list(csv.DictReader(f)))  # rows of the second level in the uninterrupted ramp
+    # three steps left after the row that triggers the kill, so that it lands while the second level steps
+    target = int(np.random.default_rng(7).integers(1, total - 3))
     out = tmp_path / "killed"
-    proc = subprocess.Popen(cli(out), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    history = out / "01_E0_10000" / "history.csv"
-    deadline = time.monotonic() + 120
-    while time.monotonic() < deadline and proc.poll() is None:
-        if history.is_file() and len(history.read_text().splitlines()) > 4:
-            break
-        time.sleep(0.05)
-    if proc.poll() is None:
-        os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    killed_at = kill_after_rows(cli(out), out, target, 0.005, history_dir=out / level)
+    assert json.loads((out / level / "status.json").read_text())["status"] == "running"
+    assert target <= killed_at < total, (target, killed_at, total)
+    assert not (out / "ramp.csv").is_file() or len(_rows(out)) < 2  # the second level is not in the table yet
     assert subprocess.run(cli(out, "--resume"), capture_output=True).returncode == 0
     for got, ref in zip(_rows(out), _rows(reference), strict=True):
         for key, value in ref.items():

@@ -58,33 +58,62 @@ def _assert_same_run(out: Path, reference: Path) -> None:
     )
 
 
+def _rows_written(path: Path) -> int:
+    """Data rows of history.csv (the t = 0 row and one per accepted step), 0 before the file exists."""
+    history = path / "history.csv"
+    return max(len(history.read_text().splitlines()) - 1, 0) if history.is_file() else 0
+
+
+def _status(path: Path) -> str | None:
+    return json.loads((path / "status.json").read_text())["status"] if (path / "status.json").is_file() else None
+
+
+def kill_after_rows(cli: list[str], out: Path, rows: int, delay: float, history_dir: Path | None = None) -> int:
+    """Start ``cli``, SIGKILL it ``delay`` s after the history in ``history_dir`` (default ``out``) has ``rows``
+    data rows, and return the rows written when it died. Polls every 2 ms so that the kill lands in the step
+    after the one that wrote the row."""
+    history_dir = history_dir or out
+    proc = subprocess.Popen(cli, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and proc.poll() is None and _rows_written(history_dir) < rows:
+        time.sleep(0.002)
+    time.sleep(delay)
+    assert proc.poll() is None, "the run ended before the kill"
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    return _rows_written(history_dir)
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(6))
-def test_sigkill_then_resume_matches_uninterrupted(tmp_path, reference, seed):
+def test_sigkill_while_stepping_then_resume_matches_uninterrupted(tmp_path, reference, seed):
+    """The kill step is drawn below the reference run's step count, so every seed kills a run that is stepping:
+    its status.json says ``running`` and its history is shorter than the reference's when it dies."""
     rng = np.random.default_rng(seed)
     out = tmp_path / "run"
-    proc = subprocess.Popen(_cli("--out", str(out)), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    deadline = time.monotonic() + 60
-    # kill once a random number of history rows exist (or at start-up, seed 0)
-    target = int(rng.integers(0, 20))
-    while time.monotonic() < deadline and proc.poll() is None:
-        if (out / "history.csv").is_file() and len((out / "history.csv").read_text().splitlines()) > target:
-            break
-        time.sleep(0.05)
-    time.sleep(float(rng.uniform(0, 0.3)))
-    if proc.poll() is None:
-        os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
-    status = json.loads((out / "status.json").read_text())["status"] if (out / "status.json").is_file() else None
-    assert status in (None, "running", "finished")
-    print(f"seed {seed}: killed with status {status!r} after target {target} rows")
+    total = len(_history(reference))  # 13 rows: t = 0 and 12 accepted steps
+    # a checkpoint is written at the start and every 3 steps; three steps are left after the row that triggers
+    # the kill, so that it lands while stepping
+    target = int(rng.integers(1, total - 3))
+    killed_at = kill_after_rows(_cli("--out", str(out)), out, target, float(rng.uniform(0.0, 0.01)))
+    assert _status(out) == "running"
+    assert target <= killed_at < total, (target, killed_at, total)
     result = subprocess.run(_cli("--out", str(out), "--resume"), capture_output=True, text=True)
-    if status is None and not (out / "checkpoint.h5").is_file():
-        # killed before the first checkpoint: the folder says so and resume refuses clearly
-        assert result.returncode == 2 and "no checkpoint" in result.stderr
-        return
     assert result.returncode == 0, result.stderr
     _assert_same_run(out, reference)
+
+
+@pytest.mark.slow
+def test_killed_folder_without_checkpoint_refuses_to_resume(tmp_path):
+    """A run killed at start-up, before its first checkpoint, leaves status ``running`` and no checkpoint.h5 (made
+    here by removing the file, since the first checkpoint follows the t = 0 row at once): ``--resume`` exits 2
+    naming the missing checkpoint."""
+    out = tmp_path / "run"
+    kill_after_rows(_cli("--out", str(out)), out, 1, 0.0)
+    (out / "checkpoint.h5").unlink()
+    assert _status(out) == "running"
+    result = subprocess.run(_cli("--out", str(out), "--resume"), capture_output=True, text=True)
+    assert result.returncode == 2 and "no checkpoint" in result.stderr
 
 
 def test_resume_with_other_config_names_the_keys(tmp_path, reference):

@@ -41,13 +41,22 @@ def test_prolate_oblate_drum_cylinder():
     assert drum.shape_class == "drum" and drum.flatness_top < 0.3 and drum.flatness_bottom < 0.3
 
 
-def test_asymmetric_and_geometry_agree():
-    """A shape flattened below: top and bottom half volumes differ."""
+def test_asymmetric_shape_and_its_aspect_ratio():
+    """A shape flattened below: top and bottom half volumes differ; z-extent 15 over diameter 20 gives 0.75."""
     t = np.linspace(0, np.pi, 600)
     c = np.where(np.cos(t) > 0, 10.0, 5.0)
     pts = np.column_stack([10 * np.sin(t), c * np.cos(t)])
     d = describe_shape(pts, R0)
     assert d.shape_class == "asymmetric" and abs(d.asymmetry) > 0.05
     assert d.flatness_bottom < d.flatness_top
-    geo = contour_geometry(pts)
-    assert geo.aspect_ratio == pytest.approx(d.aspect_ratio)
+    # analytic value of the half-ellipses: extent 10 + 5 over diameter 2 * 10. The 600 samples miss the equator by
+    # half a step, so the sampled largest radius is 10 cos(pi / 1198): relative error 3.4e-6 (tolerance 1e-5)
+    for aspect in (d.aspect_ratio, contour_geometry(pts).aspect_ratio):
+        assert aspect == pytest.approx(0.75, rel=1e-5)
+
+
+@pytest.mark.parametrize(("a", "c"), [(10.0, 10.0), (8.0, 13.0), (12.0, 7.0)])
+def test_aspect_ratio_of_ellipses(a, c):
+    """c / a for an ellipse of semi-axes a (r) and c (z); sampled error 7.7e-6 from 400 points (tolerance 2e-5)."""
+    for aspect in (describe_shape(_ellipse(a, c), R0).aspect_ratio, contour_geometry(_ellipse(a, c)).aspect_ratio):
+        assert aspect == pytest.approx(c / a, rel=2e-5)
