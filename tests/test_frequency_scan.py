@@ -5,12 +5,29 @@ from __future__ import annotations
 import csv
 import math
 
+import numpy as np
 import pytest
 from conftest import TINY
 
+from electrovesicle import load_preset, run
 from electrovesicle.cli import main
+from electrovesicle.config_io import apply_overrides
 from electrovesicle.frequency_scan import parse_frequencies
 from electrovesicle.parameters import ConfigError
+
+F_C = 565.9e3
+"""Sharp prolate-oblate transition of the Cell set (Hz; validation.md §9, pinned in test_maxwell_references.py)."""
+WEAK_FIELD = [
+    "membrane.c0=0",
+    "constraints.area=free",
+    "constraints.tension=1e-8",
+    "constraints.volume=fixed",
+    "geometry.W=4e-5",
+    "geometry.L=4e-5",
+]
+"""The fixed-tension setup of validation.md §10-12 (direct equilibria need h = b: on h = 2 b the field-free
+equilibrium is already oblate)."""
+SWAPPED = ["media.sigma_i=1.2", "media.sigma_o=0.3"]
 
 
 def test_parse_frequencies_linear_and_log():
@@ -41,3 +58,66 @@ def test_tiny_scan_writes_csv_and_figure(tmp_path):
     # sharp theory: prolate-pulling P2 traction at 10 kHz, oblate-pulling at 1 MHz (sigma_i < sigma_o)
     assert float(rows[0]["sharp_traction_P2_Pa"]) > 0 > float(rows[1]["sharp_traction_P2_Pa"])
     assert (out / "frequency_scan.png").stat().st_size > 1000
+    # the flow itself: over the same 3 s the field-free run goes to aspect 0.999985; measured (2026-12-15) the
+    # 10 kHz run +7.2e-4 above it (prolate) and the 1 MHz run -9.7e-5 below it (oblate)
+    tiny = [*TINY, "time.t_end=3.0"]
+    free = run(apply_overrides(load_preset("cell-case1"), tiny)).summary["aspect_ratio"]
+    low, high = (float(row["aspect_ratio"]) - free for row in rows)
+    assert low > 0 > high, (low, high)
+    # far below the transition the time-averaged AC traction is half the DC one, and so is the early deformation:
+    # measured 0.473 against the sharp ratio 0.4996 (-5.4 %); tolerance 15 %
+    dc = run(apply_overrides(load_preset("cell-case1"), [*tiny, "field.model=maxwell", "field.E0=2000"]))
+    sharp_ratio = float(rows[0]["sharp_traction_P2_Pa"]) / (0.04797569 * (2000 / 1e4) ** 2)
+    assert low / (dc.summary["aspect_ratio"] - free) == pytest.approx(sharp_ratio, rel=0.15)
+
+
+def _static_scan(tmp_path, name, frequencies, h, extra=()):
+    out = tmp_path / name
+    args = ["frequency-scan", "cell-case1", "--f", frequencies, "--log", "--E0", "800", "--method", "static"]
+    for override in [f"mesh.h={h}", f"phase_field.b={h}", *WEAK_FIELD, *extra]:
+        args += ["--set", override]
+    assert main([*args, "--out", str(out)]) == 0
+    with open(out / "frequency_scan.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert all(row["status"] == "equilibrium (direct)" for row in rows)
+    return [float(row["aspect_ratio"]) for row in rows]
+
+
+def _field_free_aspect(h):
+    from electrovesicle.equilibrium import solve_equilibrium
+    from electrovesicle.observables import observe
+    from electrovesicle.problem import PhaseFieldProblem
+
+    config = apply_overrides(load_preset("cell-case1"), [f"mesh.h={h}", f"phase_field.b={h}", *WEAK_FIELD])
+    problem = PhaseFieldProblem(config)
+    eq = solve_equilibrium(problem, problem.initial_state())
+    assert eq.converged
+    return observe(problem, eq.u).values["aspect_ratio"]
+
+
+def test_static_scan_crosses_the_transition_on_a_coarse_mesh(tmp_path):
+    """Maxwell mode, E0 = 800 V/m, h = b = 1.5 um: prolate at f_c/3 and oblate at 3 f_c for sigma_i < sigma_o,
+    prolate at 3 f_c for sigma_i > sigma_o (no transition), relative to the field-free equilibrium (aspect 1.0007).
+
+    Measured (2026-12-15) aspect minus field-free: +0.0477 and -0.0194 (sigma_i < sigma_o); +0.0600 at 3 f_c
+    (swapped; +0.0516 at f_c/3). The signs are the claim; the sizes are asserted at half the measured ones."""
+    frequencies = f"{F_C / 3}:{3 * F_C}:2"
+    free = _field_free_aspect(1.5e-6)
+    low, high = (a - free for a in _static_scan(tmp_path, "cell", frequencies, 1.5e-6))
+    assert low > 0.024 and high < -0.0097, (low, high)
+    (swapped,) = (a - free for a in _static_scan(tmp_path, "swapped", f"{3 * F_C}:{3 * F_C}:1", 1.5e-6, SWAPPED))
+    assert swapped > 0.030, swapped
+
+
+@pytest.mark.slow
+def test_static_scan_reproduces_the_validation_table(tmp_path):
+    """validation.md §12 (h = b = 0.75 um): aspect ratios at 100 kHz and 1 MHz for both conductivity orders, against
+    the table's 1.0433, 0.9889 (sigma_i < sigma_o) and 1.0441, 1.0522 (swapped), given to 4 decimals: tolerance
+    2e-4; the field-free equilibrium is 0.99910. Prolate below, oblate above f_c for sigma_i < sigma_o."""
+    free = _field_free_aspect(7.5e-7)
+    assert free == pytest.approx(0.99910, abs=2e-5)
+    cell = _static_scan(tmp_path, "cell", "1e5:1e6:2", 7.5e-7)
+    swapped = _static_scan(tmp_path, "swapped", "1e5:1e6:2", 7.5e-7, SWAPPED)
+    np.testing.assert_allclose(cell, [1.0433, 0.9889], atol=2e-4)
+    np.testing.assert_allclose(swapped, [1.0441, 1.0522], atol=2e-4)
+    assert cell[0] > free > cell[1] and free < swapped[0] < swapped[1]

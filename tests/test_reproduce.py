@@ -90,7 +90,7 @@ def test_quick_ramp_target_in_maxwell_mode(tmp_path):
     code = main(["reproduce", "fig6", "--quick", "--model", "maxwell", "--out", str(out), "--no-progress"])
     table = (out / "fig6" / "comparison.md").read_text()
     assert "field.model = maxwell" in table
-    assert code == (3 if "FAILED" in table else 0)
+    assert code == 3 and "FAILED" in table
     assert (out / "fig6" / "fig6.png").is_file()
     config = (out / "fig6" / "ramp" / "01_E0_70000" / "config.toml").read_text()
     assert 'model = "maxwell"' in config
