@@ -1,0 +1,94 @@
+"""Numbers of the paper's field model (field.model = "paper") that validation.md reports (§7, §11, §15).
+
+No independent reference exists for F_dm of the diffuse model (validation.md §15), so the initial-state energies
+are pinned to their measured values: a change of the discretization of eq (36) or of F_dm moves them. The
+tolerance 1e-5 relative covers the linear solver's round-off (a direct solve; no time stepping enters).
+The weak-field directions are the claim of validation.md §11: in DC, paper mode deforms sigma_i < sigma_o oblate
+and sigma_i > sigma_o prolate, the directions of the paper's figures.
+"""
+
+from __future__ import annotations
+
+import pytest
+from conftest import COARSE
+
+from electrovesicle import load_preset
+from electrovesicle.config_io import apply_overrides
+from electrovesicle.equilibrium import solve_equilibrium
+from electrovesicle.observables import observe
+from electrovesicle.problem import PhaseFieldProblem
+from electrovesicle.targets import EV
+
+GRADED = ["mesh.h_far=3e-6", "mesh.core=1.4e-5"]
+"""The graded meshes of validation.md §15 (benchmarks/field_energy_mesh.py)."""
+WEAK_FIELD = [
+    "membrane.c0=0",
+    "constraints.area=free",
+    "constraints.tension=1e-8",
+    "constraints.volume=fixed",
+    "geometry.W=4e-5",
+    "geometry.L=4e-5",
+]
+SWAPPED = ["media.sigma_i=1.2", "media.sigma_o=0.3"]
+
+
+def initial_case2(overrides):
+    """(F_dm, F_de in eV, top pole TMV in V) of the initial Case II sphere (10 kV/m)."""
+    problem = PhaseFieldProblem(apply_overrides(load_preset("cell-case2"), overrides))
+    u = problem.initial_state()
+    f = problem.functionals(u)
+    return f.membrane_dielectric_energy / EV, f.electrolyte_dielectric_energy / EV, problem.transmembrane_voltages(u)[0]
+
+
+def weak_field_aspects(h):
+    """Aspect ratios of the direct equilibria at E0 = 0 and, in DC at 800 V/m, sigma_i < sigma_o and swapped."""
+    aspects = []
+    for extra in ([], ["field.E0=800"], ["field.E0=800", *SWAPPED]):
+        config = apply_overrides(load_preset("cell-case1"), [f"mesh.h={h}", f"phase_field.b={h}", *WEAK_FIELD, *extra])
+        problem = PhaseFieldProblem(config)
+        eq = solve_equilibrium(problem, problem.initial_state())
+        assert eq.converged
+        aspects.append(observe(problem, eq.u).values["aspect_ratio"])
+    return aspects
+
+
+def test_initial_case2_field_energies_on_the_coarse_mesh():
+    """COARSE (h = 1.5 um, b = 0.75 um), measured 2026-12-15: F_dm -5.05910 eV, F_de -54541.65 eV, TMV 0.173487 V."""
+    f_dm, f_de, tmv = initial_case2(COARSE)
+    assert f_dm == pytest.approx(-5.059100, rel=1e-5)
+    assert f_de == pytest.approx(-54541.654, rel=1e-5)
+    assert tmv == pytest.approx(0.1734865, rel=1e-5)
+
+
+def test_weak_field_directions_on_a_coarse_mesh():
+    """h = b = 1.5 um, measured 2026-12-15: field-free 1.000707, sigma_i < sigma_o -5.4e-5 from it (oblate), swapped
+    +1.3e-5 (prolate). The signs are the claim; the sizes are asserted at half the measured ones. (On h = b = 2 um the
+    swapped set already goes the wrong way, -2.8e-5: this is the coarsest mesh that shows both directions.)"""
+    free, cell, swapped = weak_field_aspects(1.5e-6)
+    assert cell - free < -2.7e-5 and swapped - free > 6e-6, (free, cell, swapped)
+
+
+@pytest.mark.slow
+def test_initial_case2_field_energies_on_the_paper_mesh_and_their_non_convergence():
+    """validation.md §7 and §15: the initial Case II sphere on the paper mesh (uniform h = 0.75 um, b = 0.5 um) has
+    F_dm = -14.0730 eV (measured 2026-12-15; the paper's equilibrium value is -13.54 eV). The graded mesh of §15
+    gives the same to 1e-6; refined to h = 0.5 um F_dm grows by the factor 1.5025 (as 1/h: not converged), F_de by
+    1.266, while the pole voltage changes by 0.53 %."""
+    uniform = initial_case2([])
+    assert uniform[0] == pytest.approx(-14.072982, rel=1e-5)
+    assert uniform[1] == pytest.approx(-72422.071, rel=1e-5)
+    graded = {h: initial_case2([f"mesh.h={h}", *GRADED]) for h in (7.5e-7, 5e-7)}
+    assert graded[7.5e-7][0] == pytest.approx(uniform[0], rel=5e-6)  # measured 1.0e-6
+    assert graded[5e-7][0] == pytest.approx(-21.145336, rel=1e-5)
+    assert graded[5e-7][1] == pytest.approx(-91683.018, rel=1e-5)
+    assert graded[5e-7][0] / graded[7.5e-7][0] > 1.45  # not converged: the paper mesh's value is not the model's
+    assert graded[5e-7][2] / graded[7.5e-7][2] - 1 == pytest.approx(0.00533, abs=1e-4)
+
+
+@pytest.mark.slow
+def test_weak_field_directions_against_the_validation_table():
+    """validation.md §11 (h = b = 0.75 um): aspects 0.99910 (field-free), 0.99891 (sigma_i < sigma_o, oblate by
+    -1.9e-4) and 0.99933 (swapped, prolate by +2.3e-4), given to 5 decimals: tolerance 2e-5."""
+    free, cell, swapped = weak_field_aspects(7.5e-7)
+    assert [free, cell, swapped] == pytest.approx([0.99910, 0.99891, 0.99933], abs=2e-5)
+    assert cell < free < swapped
