@@ -1,0 +1,51 @@
+"""Every preset runs with its own defaults (mesh, step control, solver), only the end time shortened.
+
+The check is a documented stop, ``reached t_end`` at t = 1 s, not a step count: the number of steps depends on
+the first step and the step controller, which may change without changing what the preset promises.
+Measured (2026-12-15, t_end = 1 s, shared machine): cell 1.8 s wall, cell-case1 1.3 s, cell-case2 2.2 s
+(3200 elements), vesicle 44 s (21 632 elements, 6 steps); cell-case3 stops as ``failed: step below dt_min``
+after 13 s (below); with time.dt_min = 1e-3 it reaches t_end in 21 steps of 1.8 ms to 0.17 s (28 s wall).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from electrovesicle import load_preset, run
+from electrovesicle.config_io import apply_overrides
+from electrovesicle.presets import PRESETS
+
+T_END = 1.0
+FAST = ("cell", "cell-case1", "cell-case2")
+
+
+def _run_preset(name: str):
+    result = run(apply_overrides(load_preset(name), [f"time.t_end={T_END}"]))
+    assert result.status == "reached t_end", (name, result.status)
+    assert result.history[-1]["time_s"] == pytest.approx(T_END, rel=1e-12)
+    return result
+
+
+def test_every_preset_is_covered():
+    assert set(PRESETS) == {*FAST, "cell-case3", "vesicle"}
+
+
+@pytest.mark.parametrize("name", FAST)
+def test_cell_presets_run_with_their_defaults(name):
+    _run_preset(name)
+
+
+@pytest.mark.slow
+def test_vesicle_preset_runs_with_its_defaults():
+    result = _run_preset("vesicle")
+    assert result.problem.mesh.ne == 21632  # its own box (156 um) at the default h = 0.75 um
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(
+    strict=True,
+    reason="with the default dt_min = 0.1 s Case III's first second needs smaller steps (validation.md §7): "
+    "the run stops as 'failed: step below dt_min'; strict, so that a fixed default turns this into a failure",
+)
+def test_case3_preset_runs_with_its_defaults():
+    _run_preset("cell-case3")
