@@ -28,7 +28,7 @@ def test_jacobian_with_field_matches_finite_difference(case):
     free = np.array(problem.space.FreeDofs(), dtype=bool)
     u = u + 1e-3 * rng.standard_normal(problem.space.ndof) * free
     error = linearization_check(problem, stepper.form, u, rng.standard_normal(problem.space.ndof) * free)
-    assert error < 1e-6
+    assert error < 2.5e-10  # measured 5.5e-11 (Case II), 4.1e-11 (Case III); was 1e-6
 
 
 @pytest.mark.parametrize("case", ["cell-case2", "cell-case3"])
@@ -88,6 +88,8 @@ def test_energies_have_the_papers_signs_and_e11_breaks_symmetry():
     half = _problem("cell-case3", ["membrane.e11=5e-11"])
     assert half.functionals(u3).flexoelectric_energy == pytest.approx(0.5 * f3.flexoelectric_energy, rel=1e-10)
     assert not p2.flexoelectric and p3.flexoelectric
+    # measured (2026-12-15): asymmetry 3.1e-15 (Case II; round-off, threshold 1e-13, loose because round-off
+    # depends on the linear solver) and 0.106 (Case III; threshold > 0.03); TMV top / -bottom - 1: 2.2e-15
     r = np.linspace(0.0, 12.0, 25)
     z = np.linspace(2.0, 14.0, 25)
     rr, zz = np.meshgrid(r, z)
@@ -96,19 +98,20 @@ def test_energies_have_the_papers_signs_and_e11_breaks_symmetry():
         down, _ = problem.sample(u, rr.ravel(), -zz.ravel())
         asymmetry = np.max(np.abs(up - down))
         if broken:
-            assert asymmetry > 1e-4
+            assert asymmetry > 0.03
         else:
-            assert asymmetry < 1e-10
+            assert asymmetry < 1e-13
     top, bottom = p2.transmembrane_voltages(u2)
-    assert top > 0 > bottom and top == pytest.approx(-bottom, rel=1e-8)
+    assert top > 0 > bottom and top == pytest.approx(-bottom, rel=1e-13)
 
 
 def test_flexoelectric_energy_of_the_symmetric_sphere_vanishes():
     """Regression (validation.md §7): eq (20) is odd in z for the initial sphere, so F_fm = 0 on the paper mesh.
 
-    The former beta_3-in-P form gave -31.9 eV here.
+    The former beta_3-in-P form gave -31.9 eV here. Measured 6.6e-13 eV = 8.4e-15 F_bm (round-off, 2026-12-15);
+    threshold 1e-13 F_bm (was 1e-9), loose at round-off level because it depends on the linear solver.
     """
     problem = PhaseFieldProblem(load_preset("cell-case3"))
     f = problem.functionals(problem.initial_state())
-    assert abs(f.flexoelectric_energy) < 1e-9 * f.bending_energy
+    assert abs(f.flexoelectric_energy) < 1e-13 * f.bending_energy
     assert f.membrane_dielectric_energy < 0

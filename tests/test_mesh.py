@@ -85,15 +85,16 @@ def test_linear_potential_is_exact_on_a_graded_mesh():
 def test_graded_mesh_gives_the_uniform_mesh_equilibrium():
     """Case II at 30 kV/m on the coarse mesh (h = 2 um, b = 1 um), uniform vs graded beyond 14 um to 6 um edges.
 
-    Measured: energies, aspect and transmembrane voltage agree to 1.0e-4, the multipliers to 2.6e-3 (dp) and
-    4.7e-3 (gamma), which respond to the small volume difference (validation.md §14)."""
+    Measured: energies, aspect and transmembrane voltage agree to 1.0e-4 (2026-12-15: largest 1.03e-4, F_de;
+    threshold 3e-4, was 1e-3), the multipliers to 2.6e-3 (dp) and 4.7e-3 (gamma), which respond to the small volume
+    difference (validation.md §14)."""
     base = ["mesh.h=2e-6", "phase_field.b=1e-6", "time.dt0=1.0", "time.dt_min=1e-3", "field.E0=3e4"]
     uniform = run(apply_overrides(load_preset("cell-case2"), base)).summary
     graded = run(apply_overrides(load_preset("cell-case2"), [*base, "mesh.h_far=6e-6", "mesh.core=14e-6"])).summary
     assert graded["status"] == uniform["status"] == "equilibrium"
     assert graded["shape_class"] == uniform["shape_class"]
     for key in (*FIELD_OBSERVABLES, "transmembrane_voltage_top_V"):
-        assert graded[key] == pytest.approx(uniform[key], rel=1e-3), key
+        assert graded[key] == pytest.approx(uniform[key], rel=3e-4), key
 
 
 def test_a_state_loads_only_onto_the_same_nodes(tmp_path):

@@ -25,8 +25,9 @@ def test_all_meshes_reach_equilibrium(case1_runs):
 
 
 def test_bending_energy_agrees_within_one_percent(case1_runs):
+    """Equilibrium F_bm on h = 1, 0.75, 0.5 um: measured spread 0.082 % (2026-12-15); tolerance 0.3 % (was 1 %)."""
     energies = [r.summary["bending_energy_J"] for r in case1_runs.values()]
-    assert max(energies) / min(energies) - 1 <= 0.01
+    assert max(energies) / min(energies) - 1 <= 0.003
 
 
 def test_ouyang_relation_on_the_fine_mesh(case1_runs):
@@ -34,20 +35,29 @@ def test_ouyang_relation_on_the_fine_mesh(case1_runs):
 
     On the paper mesh the vesicle deforms slightly (aspect ratio ~1.08) and the sphere relation is only
     approximate there; docs/validation.md reports that number too.
+
+    Measured (2026-12-15, fast scheme, default stop at t = 302 s): residual 0.173 %, aspect 1.00076; tolerances
+    0.6 % and 3e-3 (were 5 % and 0.01). The residual depends on where the default stop leaves the multipliers
+    (0.43 % at the t = 84 s stop of 0.1), hence 3.5x rather than 2x.
     """
     summary = case1_runs["fine"].summary
-    assert summary["aspect_ratio"] == pytest.approx(1.0, abs=0.01)
-    assert summary["ouyang_residual"] <= 0.05
+    assert summary["aspect_ratio"] == pytest.approx(1.0, abs=3e-3)
+    assert summary["ouyang_residual"] <= 0.006
 
 
 def test_equilibrium_area_and_volume_are_the_initial_ones(case1_runs):
+    """Measured final drifts (2026-12-15): area 1.7e-8, 1.5e-7, 4.5e-9; volume 4.6e-14, 9.8e-14, 1.8e-14 (coarse,
+    paper, fine); tolerances 5e-7 and 4e-13 (were 1e-4 and 1e-6)."""
     for result in case1_runs.values():
         first, last = result.history[0], result.history[-1]
-        assert math.isclose(last["area_functional_m2"], first["area_functional_m2"], rel_tol=1e-4)
-        assert math.isclose(last["volume_functional_m3"], first["volume_functional_m3"], rel_tol=1e-6)
+        assert math.isclose(last["area_functional_m2"], first["area_functional_m2"], rel_tol=5e-7)
+        assert math.isclose(last["volume_functional_m3"], first["volume_functional_m3"], rel_tol=4e-13)
 
 
 def test_contour_area_agrees_with_functional_on_the_fine_mesh(case1_runs):
-    """Sharp (C = 0 contour) and diffuse (eq 26) areas of the relaxed vesicle differ by O((b/R)^2), b/R = 0.05."""
+    """Sharp (C = 0 contour) and diffuse (eq 26) areas of the relaxed vesicle differ by O((b/R)^2), b/R = 0.05.
+
+    Measured -0.68 % against the tolerance 3 (b/R)^2 = 0.75 %: the tolerance is the O((b/R)^2) bound of
+    REFERENCES.md §1, not a multiple of the measurement (kept, not loosened)."""
     summary = case1_runs["fine"].summary
     assert abs(summary["area_m2"] / summary["area_functional_m2"] - 1) <= 3 * 0.05**2

@@ -9,6 +9,8 @@ and sigma_i > sigma_o prolate, the directions of the paper's figures.
 
 from __future__ import annotations
 
+import csv
+
 import pytest
 from conftest import COARSE
 
@@ -92,3 +94,21 @@ def test_weak_field_directions_against_the_validation_table():
     free, cell, swapped = weak_field_aspects(7.5e-7)
     assert [free, cell, swapped] == pytest.approx([0.99910, 0.99891, 0.99933], abs=2e-5)
     assert cell < free < swapped
+
+
+@pytest.mark.slow
+def test_fig6_ramp_first_levels_on_the_paper_mesh(tmp_path):
+    """The fig6 target's mesh and stepping (graded paper mesh, dt0 = 1 s, dt_min = 1 ms), levels 0, 10, 20 kV/m:
+    prolate 1.0785, prolate 1.0637, oblate 0.8456 (validation.md §14, given to 4 decimals: threshold 2e-4). The
+    paper has sphere, oblate, oblate: the paper mesh's classes differ at 0 and 10 kV/m (validation.md §15)."""
+    from electrovesicle.cli import main
+
+    out = tmp_path / "ramp"
+    sets = ["time.dt0=1.0", "time.dt_min=1.0e-3", "mesh.h_far=1.5e-6", "mesh.core=1.4e-5"]
+    args = ["ramp", "cell-case2", "--E0", "0:2e4:1e4", *[a for s in sets for a in ("--set", s)]]
+    assert main([*args, "--out", str(out), "--no-progress"]) == 0
+    with open(out / "ramp.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [row["shape_class"] for row in rows] == ["prolate", "prolate", "oblate"]
+    aspects = [float(row["aspect_ratio"]) for row in rows]
+    assert aspects == pytest.approx([1.0785, 1.0637, 0.8456], abs=2e-4)

@@ -87,14 +87,15 @@ def kill_after_rows(cli: list[str], out: Path, rows: int, delay: float, history_
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(6))
 def test_sigkill_while_stepping_then_resume_matches_uninterrupted(tmp_path, reference, seed):
-    """The kill step is drawn below the reference run's step count, so every seed kills a run that is stepping:
-    its status.json says ``running`` and its history is shorter than the reference's when it dies."""
+    """The kill step lies below the reference run's step count, so every seed kills a run that is stepping: its
+    status.json says ``running`` and its history is shorter than the reference's when it dies. The delay after
+    the triggering row is random (up to 10 ms, a fraction of a step)."""
     rng = np.random.default_rng(seed)
     out = tmp_path / "run"
     total = len(_history(reference))  # 13 rows: t = 0 and 12 accepted steps
-    # a checkpoint is written at the start and every 3 steps; three steps are left after the row that triggers
-    # the kill, so that it lands while stepping
-    target = int(rng.integers(1, total - 3))
+    # the seeds spread the kill over rows 1 ... total - 4 (a checkpoint is written at the start and every 3 steps);
+    # three steps are left after the row that triggers the kill, so that it lands while stepping
+    target = round(1 + seed * (total - 5) / 5)
     killed_at = kill_after_rows(_cli("--out", str(out)), out, target, float(rng.uniform(0.0, 0.01)))
     assert _status(out) == "running"
     assert target <= killed_at < total, (target, killed_at, total)

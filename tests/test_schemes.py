@@ -92,7 +92,10 @@ def test_pardiso_and_umfpack_give_the_same_step(tiny_config):
 
 
 def test_fast_scheme_follows_the_reference_over_a_transient(tiny_config):
-    """Same 20 s of flow: the fast scheme's state stays within a few rtol of the reference's."""
+    """Same 20 s of flow: the fast scheme's state stays within rtol of the reference's.
+
+    Measured (2026-12-15): max |C_fast - C_ref| = 0.115 rtol; threshold 0.5 rtol (was 5 rtol). 13 against 16
+    attempted steps."""
     finals = {}
     for scheme in ("reference", "fast"):
         result = run(apply_overrides(tiny_config, [f"time.scheme={scheme}"]))
@@ -100,18 +103,40 @@ def test_fast_scheme_follows_the_reference_over_a_transient(tiny_config):
         finals[scheme] = result
     ref, fast = finals["reference"], finals["fast"]
     difference = np.max(np.abs(ref.problem.nodal_C(ref.state.u) - fast.problem.nodal_C(fast.state.u)))
-    assert difference < 5 * tiny_config.time.rtol
+    assert difference < 0.5 * tiny_config.time.rtol
     assert fast.stats.steps + fast.stats.rejected_steps <= ref.stats.steps + ref.stats.rejected_steps + 5
 
 
 @pytest.mark.slow
 def test_fast_and_reference_reach_the_same_equilibrium():
-    """Coarse Case I to equilibrium: F_bm, A, V, aspect ratio within 1e-3, same shape class (issue "Speed")."""
+    """Coarse Case I to equilibrium: F_bm, A, V, aspect ratio, same shape class.
+
+    Measured (2026-12-15; reference 303 rows, 874 s wall, stop at t = 2998 s; fast 62 rows, 3 s, t = 3144 s):
+    F_bm 4.0e-6, A 3.1e-7, V 1.5e-13, aspect 6.1e-4 relative apart. Thresholds 2e-5, 1.5e-6, 5e-13; the aspect
+    keeps its former 1e-3 (1.6x: the two runs stop at different times of a slowly drifting shape)."""
     config = apply_overrides(load_preset("cell-case1"), COARSE)
     ref = run(apply_overrides(config, ["time.scheme=reference"]))
     fast = run(config)
     assert ref.status == fast.status == "equilibrium"
-    for key in COMPARED:
-        assert fast.summary[key] == pytest.approx(ref.summary[key], rel=1e-3), key
+    for key, tolerance in zip(COMPARED, (2e-5, 1.5e-6, 5e-13, 1e-3), strict=True):
+        assert fast.summary[key] == pytest.approx(ref.summary[key], rel=tolerance), key
     assert fast.summary["shape_class"] == ref.summary["shape_class"]
+    assert fast.stats.wall_time_s < ref.stats.wall_time_s
+
+
+@pytest.mark.slow
+def test_fast_and_reference_agree_over_a_transient_on_the_paper_mesh():
+    """Case I on the paper mesh (40 x 80), 100 s of flow from dt0 = 1 s: the fast scheme (17 steps, 4 s wall) against
+    the reference path (30 steps, 284 s wall on the shared machine), measured 2026-12-15: F_bm 3.8e-8, area
+    2.3e-12, volume 1.0e-13, aspect 9.8e-6 relative apart, max |C_fast - C_ref| = 1.95e-4 (0.2 rtol). Thresholds
+    at 4-5x: 1.5e-7, 1e-11, 5e-13, 4e-5 and 5e-4."""
+    config = apply_overrides(load_preset("cell-case1"), ["time.dt0=1.0", "time.t_end=100.0"])
+    ref = run(apply_overrides(config, ["time.scheme=reference"]))
+    fast = run(config)
+    assert ref.status == fast.status == "reached t_end"
+    for key, tolerance in zip(COMPARED, (1.5e-7, 1e-11, 5e-13, 4e-5), strict=True):
+        assert fast.summary[key] == pytest.approx(ref.summary[key], rel=tolerance), key
+    assert fast.summary["shape_class"] == ref.summary["shape_class"]
+    difference = np.max(np.abs(ref.problem.nodal_C(ref.state.u) - fast.problem.nodal_C(fast.state.u)))
+    assert difference < 5e-4, difference
     assert fast.stats.wall_time_s < ref.stats.wall_time_s
