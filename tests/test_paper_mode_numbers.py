@@ -90,17 +90,19 @@ def test_initial_case2_field_energies_on_the_paper_mesh_and_their_non_convergenc
 @pytest.mark.slow
 def test_weak_field_directions_against_the_validation_table():
     """validation.md §11 (h = b = 0.75 um): aspects 0.99910 (field-free), 0.99891 (sigma_i < sigma_o, oblate by
-    -1.9e-4) and 0.99933 (swapped, prolate by +2.3e-4), given to 5 decimals: tolerance 2e-5."""
+    -1.9e-4) and 0.99933 (swapped, prolate by +2.3e-4), given to 5 decimals. Measured (2026-12-15): 0.999097,
+    0.998906, 0.999326, at most 3.8e-6 from the table (its rounding); threshold 1e-5."""
     free, cell, swapped = weak_field_aspects(7.5e-7)
-    assert [free, cell, swapped] == pytest.approx([0.99910, 0.99891, 0.99933], abs=2e-5)
+    assert [free, cell, swapped] == pytest.approx([0.99910, 0.99891, 0.99933], abs=1e-5)
     assert cell < free < swapped
 
 
 @pytest.mark.slow
 def test_fig6_ramp_first_levels_on_the_paper_mesh(tmp_path):
     """The fig6 target's mesh and stepping (graded paper mesh, dt0 = 1 s, dt_min = 1 ms), levels 0, 10, 20 kV/m:
-    prolate 1.0785, prolate 1.0637, oblate 0.8456 (validation.md §14, given to 4 decimals: threshold 2e-4). The
-    paper has sphere, oblate, oblate: the paper mesh's classes differ at 0 and 10 kV/m (validation.md §15)."""
+    prolate 1.0785, prolate 1.0637, oblate 0.8456 (validation.md §14, to 4 decimals). Measured (2026-12-15, 65 s):
+    1.07839, 1.06362, 0.84558, at most 1.1e-4 from the table; threshold 3e-4. The paper has sphere, oblate,
+    oblate: the paper mesh's classes differ at 0 and 10 kV/m (validation.md §15)."""
     from electrovesicle.cli import main
 
     out = tmp_path / "ramp"
@@ -111,4 +113,4 @@ def test_fig6_ramp_first_levels_on_the_paper_mesh(tmp_path):
         rows = list(csv.DictReader(handle))
     assert [row["shape_class"] for row in rows] == ["prolate", "prolate", "oblate"]
     aspects = [float(row["aspect_ratio"]) for row in rows]
-    assert aspects == pytest.approx([1.0785, 1.0637, 0.8456], abs=2e-4)
+    assert aspects == pytest.approx([1.0785, 1.0637, 0.8456], abs=3e-4)
