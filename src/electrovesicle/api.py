@@ -60,7 +60,7 @@ def ramp(
     Returns:
         The :class:`RampResult` (levels, summaries, run folders).
     """
-    levels = parse_levels(E0) if isinstance(E0, str) else [float(level) for level in E0]
+    levels = parse_levels(E0 if isinstance(E0, str) else ",".join(repr(float(level)) for level in E0))
     if resume and overwrite:
         raise ConfigError("resume and overwrite exclude each other")
     return run_ramp(_config(config, overrides), levels, out, resume=resume, overwrite=overwrite, progress=progress)

@@ -108,7 +108,7 @@ def _register_pardiso() -> bool:
             # Without safeguards: no scaling and no weighted matching (NGSolve's Analyze sets iparm[12] = 1 for
             # unsymmetric matrices just before it calls PARDISO, so they are switched off here): the symbolic
             # analysis then depends on the sparsity pattern only, and a kept analysis and a fresh one factor the
-            # same matrix bit for bit (resume). Measured in docs/performance.md (0.6) on a fig6 Jacobian:
+            # same matrix bit for bit (resume). Measured in docs/performance.md on a fig6 Jacobian:
             # analysis and factorization 0.41-0.48 -> 0.23-0.25 s, refactorization 0.079 -> 0.055 s, relative
             # residual 4.1e-15 (5.6e-14 before). The price is that a zero pivot is perturbed instead of
             # permuted away; iparm[13] counts those, and JacobianCache falls back to the safeguarded type.
