@@ -24,6 +24,18 @@ FIELD_OBSERVABLES = (
 """Summary keys two discretizations of the same field run must agree on."""
 TINY = ["mesh.h=2.0e-6", "phase_field.b=1.0e-6", "time.dt0=1.0", "time.t_end=20.0", "output.every=2"]
 """15 x 30 elements and 20 s of simulated time: for end-to-end runs."""
+WEAK_FIELD = [
+    "membrane.c0=0",
+    "constraints.area=free",
+    "constraints.tension=1e-8",
+    "constraints.volume=fixed",
+    "geometry.W=4e-5",
+    "geometry.L=4e-5",
+]
+"""The fixed-tension setup of validation.md §10-12 (direct equilibria need h = b: on h = 2 b the field-free
+equilibrium is already oblate)."""
+SWAPPED = ["media.sigma_i=1.2", "media.sigma_o=0.3"]
+"""The Cell conductivities swapped (sigma_i > sigma_o)."""
 
 
 @pytest.fixture(autouse=True)

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import TINY
+from conftest import SWAPPED, TINY, WEAK_FIELD
 
 from electrovesicle import load_preset, run
 from electrovesicle.cli import main
@@ -17,17 +17,6 @@ from electrovesicle.studies.frequency_scan import parse_frequencies
 
 F_C = 565.9e3
 """Sharp prolate-oblate transition of the Cell set (Hz; validation.md §9, pinned in test_maxwell_references.py)."""
-WEAK_FIELD = [
-    "membrane.c0=0",
-    "constraints.area=free",
-    "constraints.tension=1e-8",
-    "constraints.volume=fixed",
-    "geometry.W=4e-5",
-    "geometry.L=4e-5",
-]
-"""The fixed-tension setup of validation.md §10-12 (direct equilibria need h = b: on h = 2 b the field-free
-equilibrium is already oblate)."""
-SWAPPED = ["media.sigma_i=1.2", "media.sigma_o=0.3"]
 
 
 def test_parse_frequencies_linear_and_log():

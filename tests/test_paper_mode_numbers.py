@@ -12,7 +12,7 @@ from __future__ import annotations
 import csv
 
 import pytest
-from conftest import COARSE
+from conftest import COARSE, SWAPPED, WEAK_FIELD
 
 from electrovesicle import load_preset
 from electrovesicle.fem.problem import PhaseFieldProblem
@@ -23,15 +23,6 @@ from electrovesicle.studies.targets import EV
 
 GRADED = ["mesh.h_far=3e-6", "mesh.core=1.4e-5"]
 """The graded meshes of validation.md §15 (benchmarks/field_energy_mesh.py)."""
-WEAK_FIELD = [
-    "membrane.c0=0",
-    "constraints.area=free",
-    "constraints.tension=1e-8",
-    "constraints.volume=fixed",
-    "geometry.W=4e-5",
-    "geometry.L=4e-5",
-]
-SWAPPED = ["media.sigma_i=1.2", "media.sigma_o=0.3"]
 
 
 def initial_case2(overrides):
