@@ -24,8 +24,8 @@ QUICK_OVERRIDES = (
 FIELD_STEPPING = ("time.dt0=1.0", "time.dt_min=1.0e-3")
 """Field targets start each run with 1 s steps and may go down to 1 ms, the stepping their committed results in
 docs/reproduction/ were computed with (the field transients, flexoelectric above all, are faster than the paper's
-0.1 s floor on our meshes). The default automatic first step would also start them; pinning keeps the tables
-reproducible to the digit."""
+0.1 s floor on our meshes). The default automatic first step starts such runs too (validation.md §17); pinning
+keeps the committed tables reproducible to the digit."""
 GRADED_CELL = ("mesh.h_far=1.5e-6", "mesh.core=1.4e-5")
 """Ramps whose vesicle stays at the centre (e11 = 0): the paper's 0.75 um elements on r, |z| <= 14 um, growing to
 1.5 um beyond. Measured against the uniform paper mesh: Case I F_bm 2.4e-7, dp 8.1e-5, aspect 7e-8 apart; 40 % fewer
