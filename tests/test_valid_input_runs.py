@@ -1,7 +1,7 @@
 """Property-based: every valid configuration in the documented ranges ends with a documented stop, never failed.
 
 Drawn over both presets' field ranges (Cell 0-70 kV/m as in the paper's Fig 6 ramp, Vesicle 0-200 kV/m as
-in Fig 8; 0-100 kV/m in the Maxwell model, see ``E0_RANGE``), the conductivity ratio both ways, e11, c0, the
+in Fig 8; 0-1 kV/m in the Maxwell model, see ``E0_RANGE``), the conductivity ratio both ways, e11, c0, the
 initial reduced volume, the field model and the AC frequency, with the default stepping
 (``time.dt0 = "auto"``) on a coarse mesh and a short ``time.t_end``.
 Hypothesis is derandomized, so every run of the suite draws the same cases.
@@ -30,17 +30,19 @@ COARSE_MESH = {
 E0_RANGE = {
     ("cell", "paper"): 7.0e4,
     ("vesicle", "paper"): 2.0e5,
-    ("cell", "maxwell"): 7.0e4,
-    ("vesicle", "maxwell"): 1.0e5,
+    ("cell", "maxwell"): 1.0e3,
+    ("vesicle", "maxwell"): 1.0e3,
 }
-"""Largest field (V/m): each preset's ramp in the paper. The Maxwell model on the Vesicle set stops at 100 kV/m:
-at 200 kV/m and 32 MHz its traction (~1e5 times the bending stress k/R0^3) tears the membrane apart (F_bm
-36 eV -> 1e6 eV within 0.2 s on the coarse mesh); the run does not fail, but it crawls at 1 ms steps to t_end."""
+"""Largest field (V/m): each preset's ramp in the paper for the paper model; for the Maxwell model the range where
+it is trustworthy (validation.md §11: t2 R0^3 / k <~ 5, E0 <~ 1 kV/m for both sets). Beyond it the Maxwell
+traction breaks the diffuse interface, a documented limit of that model and not a stepping default: the Cell set
+at 50 kV/m DC on the coarse mesh goes from F_bm = 77 eV to 2e5 eV by t = 4.3 s with steps falling to 6e-7 s, and
+the fig6 Maxwell quick target fails at 70 kV/m (tests/test_reproduce.py asserts that)."""
 T_END = 5.0
 """Simulated seconds per case: the field transients that used to strand runs happen in the first second."""
 # AC frequencies stop at 1 MHz: above about 10 MHz (coarse meshes: lower) the membrane no longer dominates the
-# layer's impedance, the Maxwell traction's face reconstruction is not validated (the run warns; validation.md
-# §8), and on the Vesicle set at 100 kV/m and 32 MHz it tears the membrane apart: the run goes on, at 1 ms steps.
+# layer's impedance and the Maxwell traction's face reconstruction is not validated (the run warns; validation.md
+# §8).
 DOCUMENTED_STOPS = (*STEADY_REASONS, CONTACT_REASON, "reached t_end")
 
 SLOWEST: list[tuple[float, list[str]]] = []

@@ -114,8 +114,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     observers = list(observers or [])
     start = time.perf_counter()
     problem = PhaseFieldProblem(config)
-    if problem.maxwell is not None:  # the Maxwell traction follows every accepted step
-        observers.insert(0, problem.maxwell.observer())
+    traction = problem.maxwell.observer() if problem.maxwell is not None else None
     nd, tau = problem.nd, problem.scales.time
     if resume is None:
         C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None
@@ -134,6 +133,8 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
             problem.hold_potential(state.u)
         snapshot = observe(problem, state.u)
     wall_before = stats.wall_time_s
+    if traction is not None:  # the Maxwell traction of this state, before the first step's trial solves use it
+        traction.initialize(context)
     stepper, controller = make_scheme(problem)
     context.solver_reset, context.controller_memory = stepper.jacobian.invalidate, controller.memory
     if resume is not None:
@@ -142,6 +143,8 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         dt = context.next_dt = _first_step(stepper, state, problem, stats)
     for obs in observers:
         obs.initialize(context)
+    if traction is not None:  # then it follows every accepted step, first of all observers
+        observers.insert(0, traction)
     status, converged = "", False
     if resume is None:
         for obs in observers:
