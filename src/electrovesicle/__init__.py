@@ -6,9 +6,11 @@ fields" (see docs/model.md). SI units at every public interface.
 
 from ._version import __version__
 from .api import (
+    ConvergenceResult,
     FrequencyScan,
     RampResult,
     TargetResult,
+    converge,
     frequency_scan,
     load_config,
     load_preset,
@@ -27,6 +29,7 @@ from .studies.sweep_spec import load_spec
 __all__ = [
     "Config",
     "ConfigError",
+    "ConvergenceResult",
     "FrequencyScan",
     "RampResult",
     "Result",
@@ -34,6 +37,7 @@ __all__ = [
     "SweepResult",
     "TargetResult",
     "__version__",
+    "converge",
     "frequency_scan",
     "load_config",
     "load_preset",

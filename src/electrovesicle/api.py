@@ -2,7 +2,8 @@
 
 Every function takes a :class:`~electrovesicle.model.parameters.Config`, a preset name or a TOML path, and
 optional dotted ``overrides`` (``{"field.E0": 3e4}``) validated as ``--set`` is; each returns the same result
-objects and writes the same folders as its command (``electrovesicle run | ramp | frequency-scan | reproduce``).
+objects and writes the same folders as its command (``electrovesicle run | ramp | frequency-scan | reproduce |
+converge``).
 """
 
 from __future__ import annotations
@@ -14,14 +15,17 @@ from typing import Any
 from .model.config_io import load_config, load_preset, with_overrides
 from .model.parameters import Config, ConfigError
 from .simulation.run import run
+from .studies.converge import ConvergenceResult, check_overrides, plan_widths, run_convergence
 from .studies.frequency_scan import FrequencyScan, parse_frequencies, run_frequency_scan
 from .studies.ramp import RampResult, parse_levels, run_ramp
 from .studies.reproduce import TargetResult, reproduce
 
 __all__ = [
+    "ConvergenceResult",
     "FrequencyScan",
     "RampResult",
     "TargetResult",
+    "converge",
     "frequency_scan",
     "load_config",
     "load_preset",
@@ -93,3 +97,58 @@ def frequency_scan(
         raise ConfigError(f"--E0 {E0!r}: allowed [0, inf) V/m")
     cfg = _config(config, {**(overrides or {}), "field.model": "maxwell"})  # as --set ... field.model=maxwell
     return run_frequency_scan(cfg, points, E0, Path(out), method=method)
+
+
+def converge(
+    config: Config | str | Path,
+    b_values: str | Sequence[float],
+    out: str | Path,
+    *,
+    h_per_b: float | None = None,
+    overrides: Mapping[str, Any] | None = None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    resume: bool = False,
+    overwrite: bool = False,
+    order: float = 2.0,
+    progress: bool = False,
+) -> ConvergenceResult:
+    """The sharp-interface limit (``electrovesicle converge``): one configuration at several widths b, on Dask.
+
+    Every width runs with ``phase_field.b = b`` and the element size b / ``h_per_b`` (``mesh.h``, or
+    ``mesh.h_interface`` on an adaptive mesh); ``convergence.csv`` gives each numeric summary key at every
+    width with its Richardson b -> 0 value and observed order.
+
+    Args:
+        config: the configuration (a Config, a preset name or a TOML path).
+        b_values: the interface widths in m, a sequence or ``"1e-6,7.5e-7,5e-7"`` (at least two, distinct).
+        out: the study folder (a run folder per width ``b_<value>``, ``convergence.csv/.md/.png``).
+        h_per_b: widths per element N, h = b / N (default: the configuration's own b / h).
+        overrides: dotted keys applied to ``config`` first (not ``phase_field.b``; not the element size
+            with ``h_per_b``).
+        scheduler: address of a running Dask scheduler; default a local cluster.
+        workers: worker processes of the local cluster (default: the usable cores).
+        resume: keep the widths done in ``out`` and run the rest.
+        overwrite: empty a non-empty ``out`` first.
+        order: the order assumed where only two widths have a value.
+        progress: a progress bar over widths.
+
+    Returns:
+        The :class:`ConvergenceResult` (the table, each width's summary and folder, the failed widths).
+
+    Raises:
+        ConfigError: any bad input, every width's configuration checked before anything runs or is written.
+    """
+    check_overrides(overrides or {}, h_per_b)
+    title = str(config) if isinstance(config, str | Path) else "config"
+    plan = plan_widths(_config(config, overrides), b_values, h_per_b, title=title)
+    return run_convergence(
+        plan,
+        out,
+        order=order,
+        scheduler=scheduler,
+        workers=workers,
+        resume=resume,
+        overwrite=overwrite,
+        progress=progress,
+    )

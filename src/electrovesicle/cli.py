@@ -1,10 +1,13 @@
-"""Command line: ``electrovesicle run | ramp | reproduce | sweep | diagram | frequency-scan | presets | config``."""
+"""Command line: ``electrovesicle run | ramp | reproduce | sweep | converge | diagram | frequency-scan | presets |
+config``."""
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import logging
+import math
 import sys
 from pathlib import Path
 
@@ -66,6 +69,28 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--resume", action="store_true", help="continue the sweep in --out; done points are kept")
     sweep.add_argument("--no-progress", action="store_true", help="no progress bar")
     sweep.add_argument("--dry-run", action="store_true", help="validate the spec and list its points; run nothing")
+    conv = sub.add_parser("converge", help="the sharp-interface limit: one config at several widths b, on Dask")
+    conv.add_argument("config", help="preset name or FILE.toml")
+    conv.add_argument(
+        "--b", dest="widths", required=True, metavar="LIST", help="interface widths in m, e.g. 1e-6,7.5e-7,5e-7"
+    )
+    conv.add_argument(
+        "--h-per-b",
+        type=float,
+        default=None,
+        metavar="N",
+        help="element size b/N at every width (default: the config's b/h)",
+    )
+    conv.add_argument(
+        "--order", type=float, default=2.0, metavar="P", help="order assumed where only two widths have a value"
+    )
+    conv.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE")
+    conv.add_argument("--out", default=None, help="study folder (default runs/<config name>-converge)")
+    conv.add_argument("--scheduler", default=None, metavar="ADDRESS", help="existing Dask scheduler, tcp://host:port")
+    conv.add_argument("--workers", type=int, default=None, help="local worker processes (default: the cores)")
+    conv.add_argument("--overwrite", action="store_true", help="empty a non-empty --out folder first")
+    conv.add_argument("--resume", action="store_true", help="continue the study in --out; done widths are kept")
+    conv.add_argument("--no-progress", action="store_true", help="no progress bar")
     diagram = sub.add_parser("diagram", help="draw the morphology diagram of a sweep folder as PNG")
     diagram.add_argument("folder", help="sweep folder (holds sweep.csv)")
     diagram.add_argument("--x", required=True, help="column on the x axis, e.g. field.E0")
@@ -171,6 +196,44 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     return EXIT_FAILED_RUN if result.failed else 0
 
 
+def _finite(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+def _cmd_converge(args: argparse.Namespace) -> int:
+    import distributed
+
+    from .studies.converge import check_overrides, plan_widths, run_convergence
+
+    if args.verbose < 2:  # Dask logs every worker's start and stop at INFO
+        logging.getLogger(distributed.__name__).setLevel(logging.WARNING)
+    check_overrides((item.split("=", 1)[0] for item in args.overrides), args.h_per_b)
+    config = apply_overrides(load_config(args.config), args.overrides)
+    plan = plan_widths(config, args.widths, args.h_per_b, title=args.config)
+    out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-converge"
+    result = run_convergence(
+        plan,
+        out,
+        order=args.order,
+        scheduler=args.scheduler,
+        workers=args.workers,
+        resume=args.resume,
+        overwrite=args.overwrite,
+        progress=not args.no_progress,
+    )
+    for b in result.failed:
+        print(json.dumps({"b_m": b, "status": "failed", "reason": result.reasons[b]}))
+    for key in ("bending_energy_J", "aspect_ratio"):
+        with contextlib.suppress(KeyError):
+            row = result.table.row(key)
+            numbers = {"extrapolated": _finite(row.extrapolated), "order": _finite(row.order)}
+            print(json.dumps({"key": key, **numbers, "note": row.note}))
+    done = len(result.table.widths) - len(result.failed)
+    print(f"{done} of {len(result.table.widths)} widths finished ({len(result.skipped)} were done already)")
+    print(f"convergence folder: {out}")
+    return EXIT_FAILED_RUN if result.failed else 0
+
+
 def _cmd_diagram(args: argparse.Namespace) -> int:
     from .studies.diagram import save_diagram
 
@@ -218,6 +281,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_reproduce(args)
         if args.command == "sweep":
             return _cmd_sweep(args)
+        if args.command == "converge":
+            return _cmd_converge(args)
         if args.command == "diagram":
             return _cmd_diagram(args)
         if args.command == "frequency-scan":
