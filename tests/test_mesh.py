@@ -90,7 +90,7 @@ def test_graded_mesh_gives_the_uniform_mesh_equilibrium():
     difference (validation.md §14)."""
     base = ["mesh.h=2e-6", "phase_field.b=1e-6", "time.dt0=1.0", "time.dt_min=1e-3", "field.E0=3e4"]
     uniform = run(apply_overrides(load_preset("cell-case2"), base)).summary
-    graded = run(apply_overrides(load_preset("cell-case2"), [*base, "mesh.h_far=6e-6", "mesh.core=14e-6"])).summary
+    graded = run(apply_overrides(load_preset("cell-case2"), [*base, "mesh.kind=graded", "mesh.h_far=6e-6", "mesh.core=14e-6"])).summary
     assert graded["status"] == uniform["status"] == "equilibrium"
     assert graded["shape_class"] == uniform["shape_class"]
     for key in (*FIELD_OBSERVABLES, "transmembrane_voltage_top_V"):
@@ -100,12 +100,12 @@ def test_graded_mesh_gives_the_uniform_mesh_equilibrium():
 def test_a_state_loads_only_onto_the_same_nodes(tmp_path):
     """``initial.from`` compares node coordinates: a graded mesh with another h_far but the same element counts
     is refused with a one-line error; the same mesh is accepted."""
-    graded = [*TINY, "mesh.h_far=4e-6", "mesh.core=1.4e-5"]
+    graded = [*TINY, "mesh.kind=graded", "mesh.h_far=4e-6", "mesh.core=1.4e-5"]
     run(apply_overrides(load_preset("cell"), graded), out=tmp_path / "a")
     same = PhaseFieldProblem(apply_overrides(load_preset("cell"), graded))
     assert load_state_C(str(tmp_path / "a"), same).shape == (same.n_scalar,)
     other = PhaseFieldProblem(apply_overrides(load_preset("cell"), [*graded, "mesh.h_far=5e-6"]))
-    assert (other.box.nr, other.box.nz) == (same.box.nr, same.box.nz)  # the counts alone cannot tell
+    assert (other.layout.nr, other.layout.nz) == (same.layout.nr, same.layout.nz)  # the counts alone cannot tell
     with pytest.raises(ConfigError) as err:
         load_state_C(str(tmp_path / "a"), other)
     assert "\n" not in str(err.value) and "mesh nodes" in str(err.value)

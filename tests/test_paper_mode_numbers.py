@@ -21,7 +21,7 @@ from electrovesicle.observe.observables import observe
 from electrovesicle.stepping.equilibrium import solve_equilibrium
 from electrovesicle.studies.targets import EV
 
-GRADED = ["mesh.h_far=3e-6", "mesh.core=1.4e-5"]
+GRADED = ["mesh.kind=graded", "mesh.h_far=3e-6", "mesh.core=1.4e-5"]
 """The graded meshes of validation.md §15 (benchmarks/field_energy_mesh.py)."""
 
 
@@ -97,7 +97,7 @@ def test_fig6_ramp_first_levels_on_the_paper_mesh(tmp_path):
     from electrovesicle.cli import main
 
     out = tmp_path / "ramp"
-    sets = ["time.dt0=1.0", "time.dt_min=1.0e-3", "mesh.h_far=1.5e-6", "mesh.core=1.4e-5"]
+    sets = ["time.dt0=1.0", "time.dt_min=1.0e-3", "mesh.kind=graded", "mesh.h_far=1.5e-6", "mesh.core=1.4e-5"]
     args = ["ramp", "cell-case2", "--E0", "0:2e4:1e4", *[a for s in sets for a in ("--set", s)]]
     assert main([*args, "--out", str(out), "--no-progress"]) == 0
     with open(out / "ramp.csv") as handle:

@@ -44,9 +44,9 @@ def test_override_parses_toml_values():
         ("membrane.k=nan", ["membrane.k", "finite"]),
         ("geometry.R0=3e-5", ["geometry.R0", "box"]),
         ("time.order=3", ["time.order", "[1, 2]"]),
-        ("mesh.h_far=5e-7", ["mesh.h_far", "[mesh.h, min(W, L)/4]"]),
-        ("mesh.h_far=3e-6", ["mesh.core", "[R0 + 4 b + |z0|, min(W, L)/2 - 4 mesh.h]"]),
-        ("mesh.core=1.4e-5", ["mesh.core", "mesh.h_far > 0"]),
+        ("mesh.h_far=5e-7", ["mesh.h_far", "mesh.kind"]),
+        ("mesh.h_far=3e-6", ["mesh.h_far", "'graded'"]),
+        ("mesh.core=1.4e-5", ["mesh.core", "mesh.kind"]),
         # the cross-field rules: the interface spans about one element, fits the vesicle, and the paper's
         # growth threshold lies below the rejection threshold
         ("mesh.h=1.01e-6", ["mesh.h", "2 * phase_field.b"]),

@@ -114,8 +114,7 @@ class MaxwellCoupling:
     def contour(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """C = 0 contour points (um), outward normals grad C / |grad C| and arclength (um)."""
         p = self.problem
-        box = p.box
-        r, z = box.sample_axes(SAMPLES_PER_ELEMENT)
+        r, z = p.layout.sample_axes(SAMPLES_PER_ELEMENT)
         rr, zz = np.meshgrid(r, z)
         values, _ = p.sample(u, rr.ravel(), zz.ravel(), gradient=False)
         raw = extract_contour(r, z, values.reshape(rr.shape))

@@ -108,6 +108,11 @@ class BoxMesh:
         return np.concatenate([-upper[:0:-1], upper])
 
     @property
+    def kind(self) -> str:
+        """``mesh.kind`` of this mesh: "graded" or "uniform"."""
+        return "graded" if self.graded else "uniform"
+
+    @property
     def graded(self) -> bool:
         """Whether z is graded (then the vesicle's elements are the core's, of edge h)."""
         return is_graded(self.half_height, self.h, self.core, self.h_far)

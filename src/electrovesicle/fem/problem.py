@@ -19,12 +19,50 @@ from ..model.parameters import Config
 from ..model.scaling import Dimensionless, Scales
 from . import forms
 from .maxwell_coupling import MaxwellCoupling
+from .geometry import extract_contour
+from .interface_mesh import InterfaceMesh
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .observation import Observation
 from .potential_coupling import PotentialCoupling
 from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
 
-__all__ = ["PhaseFieldProblem"]
+__all__ = ["MeshLayout", "PhaseFieldProblem", "default_layout", "initial_contour"]
+
+MeshLayout = BoxMesh | InterfaceMesh
+"""What a problem's mesh is built from (both have ``build``, ``sample_axes``, ``fine_edge_z``, ``kind``)."""
+CONTOUR_PROBE_EDGES = 300
+"""Intervals along r (twice as many along z) of the grid on which the initial shape's C = 0 contour is traced."""
+
+
+def initial_contour(config: Config, nd: Dimensionless, distance: ng.CoefficientFunction) -> np.ndarray:
+    """The zero level set (n, 2) of a signed distance (solver units), traced on a fine grid.
+
+    The distance is a function of the coordinates only, so a coarse mesh locates the grid's points.
+    """
+    mesh = BoxMesh(nd.half_width, nd.half_height, min(nd.half_width, nd.half_height) / 4).build()
+    r = np.linspace(0.0, nd.half_width, CONTOUR_PROBE_EDGES + 1)
+    z = np.linspace(-nd.half_height, nd.half_height, 2 * CONTOUR_PROBE_EDGES + 1)
+    rr, zz = np.meshgrid(r, z)
+    values = np.asarray(distance(mesh(rr.ravel(), zz.ravel()))).reshape(rr.shape)
+    return extract_contour(r, z, values)
+
+
+def default_layout(config: Config, nd: Dimensionless, contour: np.ndarray | None = None) -> MeshLayout:
+    """The configured mesh: the box mesh, or the interface mesh around ``contour`` (default: the initial shape)."""
+    if nd.mesh_kind != "adaptive":
+        return BoxMesh(nd.half_width, nd.half_height, nd.h, nd.h_far, nd.core)
+    if contour is None:
+        contour = initial_contour(config, nd, initial_distance(config, nd))
+    return InterfaceMesh(nd.half_width, nd.half_height, nd.h_interface, nd.band, nd.h_far, contour)
+
+
+def initial_distance(config: Config, nd: Dimensionless) -> ng.CoefficientFunction:
+    """Signed distance of the configured initial shape (solver units)."""
+    init = config.initial
+    if init.shape in ("sphere", "from"):  # a "from" state's mesh is rebuilt around its own contour by the driver
+        return sphere_distance(nd.R0, nd.z0)
+    a, c = spheroid_axes(nd.R0, init.reduced_volume, prolate=init.shape == "prolate")
+    return spheroid_distance(a, c, nd.z0)
 
 
 class PhaseFieldProblem(PotentialCoupling, Observation):
@@ -35,14 +73,17 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
 
     Args:
         config: run parameters (SI).
+        layout: the mesh to build (default: the configured box mesh, or for ``mesh.kind = "adaptive"`` the
+            interface mesh around the initial shape); a remesh passes a new :class:`InterfaceMesh`.
+        mesh: the built mesh of ``layout`` when the caller has it already (a resumed run rebuilds it once).
     """
 
-    def __init__(self, config: Config) -> None:
+    def __init__(self, config: Config, layout: MeshLayout | None = None, mesh: ng.Mesh | None = None) -> None:
         self.config = config
         self.scales = Scales.from_config(config)
         self.nd = Dimensionless.from_config(config, self.scales)
-        self.box = BoxMesh(self.nd.half_width, self.nd.half_height, self.nd.h, self.nd.h_far, self.nd.core)
-        self.mesh = self.box.build()
+        self.layout: MeshLayout = layout if layout is not None else default_layout(config, self.nd)
+        self.mesh = mesh if mesh is not None else self.layout.build()
         self.scalar_space = ng.H1(self.mesh, order=2, dirichlet=ELECTRODES_AND_WALL)
         multiplier = ng.NumberSpace(self.mesh)
         components = [self.scalar_space, self.scalar_space, multiplier, multiplier]
@@ -113,11 +154,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
     # ------------------------------------------------------------------ initial state
     def initial_distance(self) -> ng.CoefficientFunction:
         """Signed distance of the configured initial shape (solver units)."""
-        init, nd = self.config.initial, self.nd
-        if init.shape == "sphere":
-            return sphere_distance(nd.R0, nd.z0)
-        a, c = spheroid_axes(nd.R0, init.reduced_volume, prolate=init.shape == "prolate")
-        return spheroid_distance(a, c, nd.z0)
+        return initial_distance(self.config, self.nd)
 
     def initial_state(self, C_vector: np.ndarray | None = None) -> np.ndarray:
         """u0 with C from eq (50) (or ``C_vector``), the consistent discrete P and zero multipliers."""
@@ -138,12 +175,36 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self.target_area = self.integrate(forms.area_density(ng.grad(C_cf), self.nd.b) * self.r)
         return u
 
-    def _impose_outer_value(self, gC: ng.GridFunction) -> None:
-        """Make the Dirichlet dofs of C exactly those of C = 1 (paper §5.1)."""
+    def outer_value(self) -> np.ndarray:
+        """Dof vector of C = 1 in the scalar space (its Dirichlet dofs are C's box values, paper §5.1)."""
         one = ng.GridFunction(self.scalar_space)
         one.Set(1.0)
+        return np.array(one.vec.FV().NumPy(), copy=True)
+
+    def _impose_outer_value(self, gC: ng.GridFunction) -> None:
+        """Make the Dirichlet dofs of C exactly those of C = 1 (paper §5.1)."""
         fixed = ~np.array(self.scalar_space.FreeDofs(), dtype=bool)
-        gC.vec.FV().NumPy()[fixed] = one.vec.FV().NumPy()[fixed]
+        gC.vec.FV().NumPy()[fixed] = self.outer_value()[fixed]
+
+    def functionals_of_C(self, u: np.ndarray) -> tuple[float, float]:
+        """Volume and area functionals (eqs 25-26, solver units, without 2 pi) of the C of u."""
+        self.set_solution(u)
+        C = self.solution.components[0]
+        volume, area = self.integrate_many(
+            [forms.volume_density(C) * self.r, forms.area_density(ng.grad(C), self.nd.b) * self.r]
+        )
+        return volume, area
+
+    def consistent_state(self, u: np.ndarray) -> np.ndarray:
+        """u with P (and S, and a held phi) recomputed from its C: the discrete projections of eq 32."""
+        self.set_solution(u)
+        gC = self.solution.components[0]
+        self.solution.components[1].vec.data = self.project_P(gC)
+        if self.staggered:
+            return self.refresh_potential(self.get_solution())
+        if self.flexoelectric:
+            self.solution.components[5].vec.data = self.project_S(gC, self.solution.components[4])
+        return self.get_solution()
 
     def _project(self, source: ng.CoefficientFunction, flux: ng.CoefficientFunction | None = None) -> ng.BaseVector:
         """L2(r) projection onto the scalar space with zero box values: (X, q) = (source, q) - (flux, grad q)."""
@@ -152,7 +213,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         integrand = source * q if flux is None else source * q - flux * ng.grad(q)
         rhs = ng.LinearForm(integrand * self.r * self.dx).Assemble()
         out = rhs.vec.CreateVector()
-        out.data = mass.mat.Inverse(self.scalar_space.FreeDofs(), inverse="umfpack") * rhs.vec
+        out.data = mass.mat.Inverse(self.scalar_space.FreeDofs(), inverse="sparsecholesky") * rhs.vec  # SPD
         return out
 
     def project_P(self, C: ng.GridFunction) -> ng.BaseVector:

@@ -5,6 +5,10 @@ phase-field forms exactly (degree <= 9 per direction for Q2 fields times the wei
 discrete energy's finite-difference derivative equals the assembled residual to round-off. A rule of
 order 10 (6 x 6 points) gives the same residual, Jacobian and energies to 3e-15 relative on a randomly perturbed
 Case I and Case III state; order 9 makes ``Apply`` 22 % and the linearization 9 % faster (docs/performance.md).
+On the adaptive mesh's triangles the same orders are total degrees: a P2 field's integrands have total degree
+<= 9 with the weight r (C^3 q r: 6 + 2 + 1), so the triangle rule of order ENERGY_ORDER is exact for them too
+(tests/test_triangles.py checks the residual against the energy's finite differences on triangles). Both element
+types get their rule explicitly: a type missing from ``intrules`` silently falls back to NGSolve's default order.
 The conduction coefficient (eq 36) contains C^10 and is not polynomial-exact at any practical order; it gets
 ``CONDUCTION_ORDER``.
 """
@@ -30,7 +34,7 @@ direction, the area density |grad C|^2 times r of degree 5, so 3 x 3 points inte
 
 
 def _measure(order: int) -> ng.comp.DifferentialSymbol:
-    return ng.dx(intrules={ng.ET.QUAD: ng.IntegrationRule(ng.ET.QUAD, order)})
+    return ng.dx(intrules={et: ng.IntegrationRule(et, order) for et in (ng.ET.QUAD, ng.ET.TRIG)})
 
 
 def energy_measure() -> ng.comp.DifferentialSymbol:

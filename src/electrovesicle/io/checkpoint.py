@@ -22,7 +22,8 @@ from ..stepping.stepper import SolverState
 __all__ = ["CHECKPOINT_FILE", "Checkpoint", "Checkpointer", "load_checkpoint", "save_checkpoint"]
 
 CHECKPOINT_FILE = "checkpoint.h5"
-FORMAT = 1
+FORMAT = 2
+"""2: adds the adaptive mesh's contour (format-1 files are read as box-mesh runs)."""
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,7 @@ class Checkpoint:
     history: list[dict[str, float]]
     status: str  # "" while running; the stop reason if the run had decided to stop
     controller_memory: tuple[float, ...] = ()  # step controller state (controller.memory); () in older files
+    mesh_contour: np.ndarray | None = None  # solver units: the adaptive mesh is rebuilt around it; None: box mesh
 
 
 def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
@@ -49,6 +51,8 @@ def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
         f.attrs["status"] = checkpoint.status
         f.attrs["controller_memory"] = np.array(checkpoint.controller_memory, dtype=float)
         f["u"] = checkpoint.state.u
+        if checkpoint.mesh_contour is not None:
+            f["mesh_contour"] = checkpoint.mesh_contour
         for i, (t, u) in enumerate(checkpoint.state.previous):
             f[f"previous/{i}"] = u
             f[f"previous/{i}"].attrs["t"] = t
@@ -74,6 +78,7 @@ def load_checkpoint(path: Path) -> Checkpoint:
             **{
                 fld.name: type(getattr(RunStats(), fld.name))(f.attrs[f"stats.{fld.name}"])
                 for fld in dataclasses.fields(RunStats)
+                if f"stats.{fld.name}" in f.attrs
             }
         )
         columns = [str(c) for c in f["history"].attrs["columns"]]
@@ -87,6 +92,7 @@ def load_checkpoint(path: Path) -> Checkpoint:
             history=history,
             status=str(f.attrs["status"]),
             controller_memory=tuple(float(x) for x in f.attrs.get("controller_memory", ())),
+            mesh_contour=np.array(f["mesh_contour"]) if "mesh_contour" in f else None,
         )
 
 
@@ -115,6 +121,7 @@ class Checkpointer:
                 history=context.history,
                 status=context.status if status is None else status,
                 controller_memory=context.controller_memory() if context.controller_memory is not None else (),
+                mesh_contour=getattr(p.layout, "contour", None),
             ),
         )
 

@@ -8,10 +8,15 @@ from pathlib import Path
 import h5py
 import numpy as np
 
-from ..fem.problem import PhaseFieldProblem
+from ..fem.interface_mesh import InterfaceMesh
+from ..fem.problem import PhaseFieldProblem, default_layout
+from ..fem.remesh import transfer_C
+from ..fem.geometry import extract_contour
+from ..model.scaling import Dimensionless
+from ..observe.observables import sample_grid
 from ..model.parameters import ConfigError
 
-__all__ = ["STATE_FILE", "load_state_C", "save_state"]
+__all__ = ["STATE_FILE", "load_state_C", "save_state", "state_contour"]
 
 STATE_FILE = "fields/state.h5"
 
@@ -23,12 +28,24 @@ def save_state(path: Path, problem: PhaseFieldProblem, t_seconds: float, u: np.n
     with h5py.File(tmp, "w") as f:
         f["u"] = u
         f.attrs["time_s"] = t_seconds
-        f.attrs["nr"] = problem.box.nr
-        f.attrs["nz"] = problem.box.nz
-        f.attrs["half_width_um"] = problem.box.half_width
-        f.attrs["half_height_um"] = problem.box.half_height
-        f["r_nodes_um"] = problem.box.r_nodes
-        f["z_nodes_um"] = problem.box.z_nodes
+        layout = problem.layout
+        r, z, C = sample_grid(problem, u)
+        f["contour_um"] = extract_contour(r, z, C)  # where an adaptive run started from this state meshes
+        f.attrs["mesh_kind"] = layout.kind
+        f.attrs["half_width_um"] = layout.half_width
+        f.attrs["half_height_um"] = layout.half_height
+        if isinstance(layout, InterfaceMesh):  # rebuilt around this contour (netgen is deterministic)
+            f["mesh_contour_um"] = layout.contour
+            f.attrs["h_interface_um"], f.attrs["band_um"], f.attrs["h_far_um"] = (
+                layout.h_interface,
+                layout.band,
+                layout.h_far,
+            )
+        else:
+            f.attrs["nr"] = layout.nr
+            f.attrs["nz"] = layout.nz
+            f["r_nodes_um"] = layout.r_nodes
+            f["z_nodes_um"] = layout.z_nodes
         f.attrs["n_scalar"] = problem.n_scalar
         f.attrs["layout"] = "C, P (Q2 H1 dofs, solver units), osmotic pressure, surface tension"
         f.flush()
@@ -40,13 +57,53 @@ def _same_nodes(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and bool(np.allclose(a, b, rtol=0.0, atol=1e-9))
 
 
+def state_contour(run_dir: str) -> np.ndarray | None:
+    """The contour (um) an adaptive run started from an earlier run's final state meshes around.
+
+    The earlier run's own adaptive mesh contour if it had one (the state is then copied), else the state's C = 0
+    contour; None without a state file (written before 0.9: the initial shape's mesh is used).
+    """
+    path = Path(run_dir) / STATE_FILE
+    if not path.is_file():
+        return None
+    with h5py.File(path, "r") as f:
+        for key in ("mesh_contour_um", "contour_um"):
+            if key in f:
+                return np.array(f[key])
+    return None
+
+
+def _interpolated_C(run_dir: str, f: h5py.File, problem: PhaseFieldProblem) -> np.ndarray:
+    """C of a state on another mesh, moved onto ``problem``'s triangle mesh (the earlier run's config rebuilds it)."""
+    from ..model.config_io import load_config
+
+    old_config = load_config(Path(run_dir) / "config.toml")
+    contour = np.array(f["mesh_contour_um"]) if "mesh_contour_um" in f else None
+    nd = Dimensionless.from_config(old_config)
+    old = PhaseFieldProblem(old_config, default_layout(old_config, nd, contour))
+    return transfer_C(old, problem, np.array(f["u"]))
+
+
 def load_state_C(run_dir: str, problem: PhaseFieldProblem) -> np.ndarray:
-    """The C dofs of the final state of an earlier run on the same mesh."""
+    """The C dofs of the final state of an earlier run: copied if on the same mesh, else interpolated.
+
+    Interpolation needs a triangle (adaptive) mesh here; onto a box mesh the earlier run's mesh must be the same.
+    """
     path = Path(run_dir) / STATE_FILE
     if not path.is_file():
         raise ConfigError(f"initial.from = {run_dir!r}: no {STATE_FILE} there (not a finished run folder)")
     with h5py.File(path, "r") as f:
-        box = problem.box
+        layout = problem.layout
+        if isinstance(layout, InterfaceMesh):
+            if "mesh_contour_um" in f and np.array_equal(np.array(f["mesh_contour_um"]), layout.contour):
+                return np.array(f["u"])[: problem.n_scalar].copy()
+            return _interpolated_C(run_dir, f, problem)
+        if "nr" not in f.attrs:
+            raise ConfigError(
+                f"initial.from = {run_dir!r}: that run used an adaptive mesh; allowed: mesh.kind = 'adaptive' here "
+                "(its state is interpolated), or a run on the same box mesh"
+            )
+        box = layout
         same = (
             int(f.attrs["nr"]) == box.nr
             and int(f.attrs["nz"]) == box.nz

@@ -16,7 +16,9 @@ from typing import Any
 from .declare import AUTO, ConfigError, Section, param
 
 __all__ = [
+    "AUTO_H_PER_B",
     "MAX_ELEMENTS_PER_WIDTH",
+    "MESH_KINDS",
     "MAX_STEP_GROWTH",
     "Config",
     "Constraints",
@@ -37,6 +39,11 @@ __all__ = [
 MAX_STEP_GROWTH = 2.414
 """Largest step growth factor: variable-step BDF2 is zero-stable only for step ratios below 1 + sqrt(2)
 (Grigorieff 1983; Hairer, Norsett & Wanner, Solving ODEs I, III.5)."""
+MESH_KINDS = ("uniform", "graded", "adaptive")
+AUTO_H_PER_B = 4.0
+"""Elements per b in the adaptive mesh's band when ``mesh.h_interface = "auto"`` (docs/decisions.md)."""
+FAR_FRACTION = 30.0
+"""The adaptive mesh's far size is min(W, L) / FAR_FRACTION when ``mesh.h_far = 0`` (2 um on the Cell box)."""
 MAX_ELEMENTS_PER_WIDTH = 2.0
 """mesh.h / phase_field.b may not exceed this (h = 3 b already fails to relax; validation.md)."""
 
@@ -122,15 +129,45 @@ class PhaseField(Section):
 
 @dataclass(frozen=True)
 class MeshSpec(Section):
-    """Structured mesh of Q2 rectangles on the (r, z) half plane."""
+    """The mesh of the (r, z) half plane: the paper's Q2 rectangles, graded rectangles, or an adaptive one."""
 
     SECTION = "mesh"
-    h: float = param(7.5e-7, "m", "element edge length (0.75 um gives 40 x 80 on the Cell box)", lo=0)
+    kind: str = param(
+        "uniform",
+        "-",
+        "uniform: Q2 rectangles of edge h over the box (the paper's mesh); graded: edge h on a core around the "
+        "vesicle, growing to h_far; adaptive: P2 triangles of h_interface in a band around the C = 0 contour, "
+        "growing to h_far, remeshed as the contour moves",
+        choices=MESH_KINDS,
+    )
+    h: float = param(7.5e-7, "m", "uniform and graded meshes: element edge (0.75 um gives 40 x 80 on the Cell box)", lo=0)
     h_far: float = param(
-        0.0, "m", "graded mesh: largest edge outside the core (0 = uniform mesh of edge h)", lo=0, lo_open=False
+        0.0,
+        "m",
+        "graded and adaptive meshes: largest edge far from the vesicle (0: uniform; adaptive: min(W, L) / 30)",
+        lo=0,
+        lo_open=False,
     )
     core: float = param(
         0.0, "m", "graded mesh: half-size of the square r, abs(z) <= core meshed with edge h", lo=0, lo_open=False
+    )
+    h_interface: float | str = param(
+        AUTO,
+        "m",
+        f"adaptive mesh: element size in the band around the interface (auto: phase_field.b / {AUTO_H_PER_B:g})",
+        lo=0,
+        auto=True,
+    )
+    band: float = param(
+        4.0, "b", "adaptive mesh: half-width of the fine band around the C = 0 contour, in units of phase_field.b",
+        lo=1.0, lo_open=False, hi=20.0,
+    )
+    remesh_fraction: float = param(
+        0.5,
+        "-",
+        "adaptive mesh: remesh when the C = 0 contour has moved by this fraction of the band's half-width",
+        lo=0.0,
+        hi=1.0,
     )
 
 
@@ -306,35 +343,19 @@ class Config:
     output: Output = dataclasses.field(default_factory=Output)
 
     def __post_init__(self) -> None:
-        g, b, h = self.geometry, self.phase_field.b, self.mesh.h
+        g, b = self.geometry, self.phase_field.b
         if b > 0.2 * g.R0:
             raise ConfigError(f"phase_field.b = {b:g} m must be at most 0.2 * geometry.R0 = {0.2 * g.R0:g} m")
-        if h > MAX_ELEMENTS_PER_WIDTH * b:
-            raise ConfigError(
-                f"mesh.h = {h:g} m must be at most {MAX_ELEMENTS_PER_WIDTH:g} * phase_field.b = "
-                f"{MAX_ELEMENTS_PER_WIDTH * b:g} m (the interface must span about one element)"
-            )
         reach = g.R0 + abs(self.initial.z0) + 4.0 * b
         if g.R0 + 4.0 * b > g.W / 2 or reach > g.L / 2:
             raise ConfigError(
                 f"geometry.R0 = {g.R0:g} m plus 4 phase_field.b and |initial.z0| must fit in the box: "
                 f"allowed R0 + 4 b <= geometry.W/2 = {g.W / 2:g} m and R0 + 4 b + |z0| <= geometry.L/2 = {g.L / 2:g} m"
             )
-        if h > g.W / 4 or h > g.L / 4:
-            raise ConfigError(f"mesh.h = {h:g} m must be at most a quarter of geometry.W and geometry.L")
-        m, half = self.mesh, min(g.W, g.L) / 2
-        if m.h_far > 0.0:
-            if not h <= m.h_far <= half / 2:
-                raise ConfigError(
-                    f"mesh.h_far = {m.h_far:g} m must lie in [mesh.h, min(W, L)/4] = [{h:g}, {half / 2:g}] m"
-                )
-            if not reach * (1.0 - 1e-9) <= m.core <= half - 4.0 * h:
-                raise ConfigError(
-                    f"mesh.core = {m.core:g} m must hold the initial vesicle and leave room to grade: allowed "
-                    f"[R0 + 4 b + |z0|, min(W, L)/2 - 4 mesh.h] = [{reach:g}, {half - 4.0 * h:g}] m"
-                )
-        elif m.core > 0.0:
-            raise ConfigError(f"mesh.core = {m.core:g} m needs a graded mesh (mesh.h_far > 0); allowed 0 otherwise")
+        if self.mesh.kind == "adaptive":
+            self._check_adaptive_mesh()
+        else:
+            self._check_box_mesh(reach)
         t = self.time
         if not t.dt_min <= t.dt_max:
             raise ConfigError(f"time.dt_min = {t.dt_min:g} s must not exceed time.dt_max = {t.dt_max:g} s")
@@ -350,6 +371,65 @@ class Config:
             )
         if self.initial.shape == "from" and not self.initial.from_run:
             raise ConfigError("initial.from must name a run folder when initial.shape = 'from'")
+
+    @property
+    def h_interface(self) -> float:
+        """Element size (m) where the membrane is: the adaptive band's, or mesh.h on the box meshes."""
+        m = self.mesh
+        if m.kind != "adaptive":
+            return m.h
+        return self.phase_field.b / AUTO_H_PER_B if m.h_interface == AUTO else float(m.h_interface)
+
+    @property
+    def h_far(self) -> float:
+        """Largest element edge (m) far from the vesicle (mesh.h on a uniform mesh)."""
+        m, g = self.mesh, self.geometry
+        if m.kind == "uniform":
+            return m.h
+        if m.kind == "adaptive" and m.h_far == 0.0:
+            return max(min(g.W, g.L) / FAR_FRACTION, self.h_interface)
+        return m.h_far
+
+    def _check_adaptive_mesh(self) -> None:
+        m, g, b = self.mesh, self.geometry, self.phase_field.b
+        h_i, half = self.h_interface, min(g.W, g.L) / 2
+        if h_i > MAX_ELEMENTS_PER_WIDTH * b:
+            raise ConfigError(
+                f"mesh.h_interface = {h_i:g} m must be at most {MAX_ELEMENTS_PER_WIDTH:g} * phase_field.b = "
+                f"{MAX_ELEMENTS_PER_WIDTH * b:g} m (the interface must span about one element)"
+            )
+        if m.h_far > 0.0 and not h_i <= m.h_far <= half / 2:
+            raise ConfigError(
+                f"mesh.h_far = {m.h_far:g} m must lie in [mesh.h_interface, min(W, L)/4] = [{h_i:g}, {half / 2:g}] m"
+            )
+        if m.core > 0.0:
+            raise ConfigError(f"mesh.core = {m.core:g} m needs mesh.kind = 'graded'; allowed 0 otherwise")
+
+    def _check_box_mesh(self, reach: float) -> None:
+        g, b, m = self.geometry, self.phase_field.b, self.mesh
+        h, half = m.h, min(g.W, g.L) / 2
+        if h > MAX_ELEMENTS_PER_WIDTH * b:
+            raise ConfigError(
+                f"mesh.h = {h:g} m must be at most {MAX_ELEMENTS_PER_WIDTH:g} * phase_field.b = "
+                f"{MAX_ELEMENTS_PER_WIDTH * b:g} m (the interface must span about one element)"
+            )
+        if h > g.W / 4 or h > g.L / 4:
+            raise ConfigError(f"mesh.h = {h:g} m must be at most a quarter of geometry.W and geometry.L")
+        if m.kind == "uniform" and (m.h_far > 0.0 or m.core > 0.0):
+            raise ConfigError(
+                f"mesh.h_far = {m.h_far:g} m and mesh.core = {m.core:g} m need mesh.kind = 'graded' or "
+                "'adaptive'; allowed 0 for a uniform mesh"
+            )
+        if m.kind == "graded":
+            if not h <= m.h_far <= half / 2:
+                raise ConfigError(
+                    f"mesh.h_far = {m.h_far:g} m must lie in [mesh.h, min(W, L)/4] = [{h:g}, {half / 2:g}] m"
+                )
+            if not reach * (1.0 - 1e-9) <= m.core <= half - 4.0 * h:
+                raise ConfigError(
+                    f"mesh.core = {m.core:g} m must hold the initial vesicle and leave room to grade: allowed "
+                    f"[R0 + 4 b + |z0|, min(W, L)/2 - 4 mesh.h] = [{reach:g}, {half - 4.0 * h:g}] m"
+                )
 
     def replace(self, **sections: Any) -> Config:
         """A copy with whole sections replaced."""

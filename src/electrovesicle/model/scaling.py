@@ -80,6 +80,10 @@ class Dimensionless:
     h: float
     h_far: float
     core: float
+    mesh_kind: str
+    h_interface: float  # the adaptive mesh's band size (mesh.h on the box meshes)
+    band: float  # the adaptive mesh's band half-width
+    remesh_fraction: float
     c0: float
     z0: float
     c1: float
@@ -107,8 +111,12 @@ class Dimensionless:
             half_height=g.L / 2 / s.length,
             b=config.phase_field.b / s.length,
             h=config.mesh.h / s.length,
-            h_far=config.mesh.h_far / s.length,
+            h_far=(config.h_far if config.mesh.kind == "adaptive" else config.mesh.h_far) / s.length,
             core=config.mesh.core / s.length,
+            mesh_kind=config.mesh.kind,
+            h_interface=config.h_interface / s.length,
+            band=config.mesh.band * config.phase_field.b / s.length,
+            remesh_fraction=config.mesh.remesh_fraction,
             c0=config.membrane.c0 * s.length,
             z0=config.initial.z0 / s.length,
             c1=config.constraints.c1 / s.pressure,

@@ -179,6 +179,8 @@ def migration_min_span(config: Config) -> float:
 def migration_edge(config: Config) -> float:
     """Window unit, m: the axial element edge of the configured mesh (one period of the pinning oscillation)."""
     g, m = config.geometry, config.mesh
+    if m.kind == "adaptive":
+        return config.h_interface
     return element_edge_z(g.W, g.L, m.h, m.h_far, m.core)
 
 

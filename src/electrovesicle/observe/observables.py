@@ -35,8 +35,7 @@ class Snapshot:
 
 def sample_grid(problem: PhaseFieldProblem, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """C on a regular grid (solver units) of ``SAMPLES_PER_ELEMENT`` points per element edge."""
-    box = problem.box
-    r, z = box.sample_axes(SAMPLES_PER_ELEMENT)
+    r, z = problem.layout.sample_axes(SAMPLES_PER_ELEMENT)
     rr, zz = np.meshgrid(r, z)
     C, _ = problem.sample(u, rr.ravel(), zz.ravel(), gradient=False, keep_points=True)
     return r, z, C.reshape(rr.shape)
@@ -86,5 +85,8 @@ def observe(problem: PhaseFieldProblem, u: np.ndarray) -> Snapshot:
             if near_sphere
             else float("nan")
         ),
+        "contour_volume_ratio": geo.volume / (2.0 * math.pi * problem.target_volume)
+        if problem.target_volume > 0.0
+        else float("nan"),
     }
     return Snapshot(values, shape.shape_class, contour * s.length, widths, r * s.length, z * s.length, C)

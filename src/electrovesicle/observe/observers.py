@@ -9,8 +9,9 @@ import numpy as np
 from tqdm import tqdm
 
 from .observables import EV, Snapshot
+from .resolution import resolution_warning
 
-__all__ = ["CoreWatch", "LogObserver", "ProgressBar", "SteadyStateStop", "StopObserver"]
+__all__ = ["CoreWatch", "LogObserver", "ProgressBar", "ResolutionWatch", "SteadyStateStop", "StopObserver"]
 
 log = logging.getLogger("electrovesicle")
 
@@ -64,6 +65,8 @@ class SteadyStateStop(StopObserver):
         )
 
     def _quiet(self, old: dict[str, float], new: dict[str, float]) -> bool:
+        if new.get("remeshed", 0.0):  # the step after a remesh carries the transfer's jump, not the flow's rate
+            return False
         e_new, e_old = new["bending_energy_J"], old["bending_energy_J"]
         if not abs(e_new - e_old) < self.tol * max(abs(e_new), 1e-300) * new["dt_s"]:
             return False
@@ -133,6 +136,24 @@ class CoreWatch(StopObserver):
                 reach * 1e6,
                 self.core * 1e6,
             )
+        return None
+
+
+class ResolutionWatch(StopObserver):
+    """Warn once (in the log) when the run's resolution is suspect: see :func:`.resolution.resolution_warning`.
+
+    The summary carries the same text as ``resolution_warning``. Never stops the run.
+    """
+
+    def __init__(self) -> None:
+        self.warned = False
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        if not self.warned:
+            reason = resolution_warning(context.config, context.history[-1:])
+            if reason:
+                self.warned = True
+                log.warning("resolution: %s", reason)
         return None
 
 

@@ -31,6 +31,8 @@ class RunStats:
     newton_iterations: int = 0
     factorizations: int = 0
     wall_time_s: float = 0.0
+    remeshes: int = 0
+    remesh_time_s: float = 0.0
 
 
 @dataclass

@@ -7,12 +7,12 @@ from typing import TYPE_CHECKING, Any
 
 from .._version import __version__
 from .migration import MIGRATION_REASON, migration_velocity
+from .resolution import resolution, resolution_warning
 
 if TYPE_CHECKING:
     from .records import Result
 
 __all__ = ["make_summary"]
-
 
 def _clean(value: float) -> float | None:
     return None if isinstance(value, float) and not math.isfinite(value) else value
@@ -44,8 +44,9 @@ def make_summary(result: Result) -> dict[str, Any]:
         "interface_width_m",
         "interface_width_min_m",
         "interface_width_max_m",
+        "contour_volume_ratio",
     ]
-    summary: dict[str, Any] = {key: _clean(float(last[key])) for key in keys}
+    summary: dict[str, Any] = {key: _clean(float(last.get(key, math.nan))) for key in keys}
     steady = result.status.startswith(MIGRATION_REASON)  # a velocity only for a run that ended travelling steadily
     summary["centroid_velocity_m_per_s"] = migration_velocity(result.config, result.history) if steady else None
     s = result.stats
@@ -59,6 +60,8 @@ def make_summary(result: Result) -> dict[str, Any]:
             "newton_iterations": s.newton_iterations,
             "factorizations": s.factorizations,
             "wall_time_s": s.wall_time_s,
+            **resolution(result),
+            "resolution_warning": resolution_warning(result.config, result.history),
             "converged": result.converged,
             "status": result.status,
             "version": __version__,

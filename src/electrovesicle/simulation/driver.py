@@ -14,9 +14,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..fem.problem import PhaseFieldProblem
-from ..io.state_io import load_state_C
+from ..fem.interface_mesh import InterfaceMesh
+from ..fem.problem import PhaseFieldProblem, default_layout
+from ..fem.remesh import remesh
+from ..io.state_io import load_state_C, state_contour
 from ..model.parameters import Config
+from ..model.scaling import Dimensionless
 from ..observe.migration import MIGRATION_REASON
 from ..observe.observables import Snapshot, observe
 from ..observe.records import Context, Result, RunStats
@@ -47,14 +50,34 @@ factorization, so a slow but converging iteration is cheaper; measured in docs/p
 then decides)."""
 
 
-def _record(snapshot: Snapshot, t: float, dt: float, stats: RunStats, iterations: int) -> dict[str, float]:
+def _record(
+    snapshot: Snapshot, t: float, dt: float, stats: RunStats, iterations: int, remeshed: bool = False
+) -> dict[str, float]:
     return {
         "time_s": t,
         "dt_s": dt,
         **snapshot.values,
         "newton_iterations": float(iterations),
         "rejected_steps": float(stats.rejected_steps),
+        "remeshed": float(remeshed),  # 1: the step started from a state moved onto a new mesh
     }
+
+
+def _needs_remesh(problem: PhaseFieldProblem, snapshot: Snapshot) -> bool:
+    """Whether the membrane has moved ``mesh.remesh_fraction`` of the band's half-width from the mesh's contour."""
+    layout = problem.layout
+    if not isinstance(layout, InterfaceMesh):
+        return False
+    drift = layout.drift(snapshot.contour / problem.scales.length)
+    return drift > problem.nd.remesh_fraction * layout.band
+
+
+def _remesh(problem: PhaseFieldProblem, state: SolverState, snapshot: Snapshot) -> tuple[PhaseFieldProblem, SolverState]:
+    """A problem on a new interface mesh around the current contour, with the state and its history moved."""
+    vectors = [state.u] + [u for _, u in state.previous]
+    new, moved = remesh(problem, vectors, snapshot.contour / problem.scales.length)
+    previous = tuple((t, u) for (t, _), u in zip(state.previous, moved[1:], strict=True))
+    return new, SolverState(state.t, moved[0], previous)
 
 
 def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController | ErrorController]:
@@ -113,7 +136,11 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     """
     observers = list(observers or [])
     start = time.perf_counter()
-    problem = PhaseFieldProblem(config)
+    contour = None if resume is None else resume.mesh_contour  # the mesh the checkpoint's state lives on
+    if resume is None and config.initial.shape == "from" and config.mesh.kind == "adaptive":
+        contour = state_contour(config.initial.from_run)  # an adaptive run's state: start on its mesh
+    nd = Dimensionless.from_config(config)
+    problem = PhaseFieldProblem(config, None if contour is None else default_layout(config, nd, contour))
     traction = problem.maxwell.observer() if problem.maxwell is not None else None
     nd, tau = problem.nd, problem.scales.time
     if resume is None:
@@ -145,7 +172,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         obs.initialize(context)
     if traction is not None:  # then it follows every accepted step, first of all observers
         observers.insert(0, traction)
-    status, converged = "", False
+    status, converged, remeshed = "", False, False
     if resume is None:
         for obs in observers:
             obs.handle(context, snapshot)
@@ -182,13 +209,29 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
             snapshot = observe(problem, state.u)
             context.state, context.dt, context.next_dt = state, attempt * tau, dt
             stats.wall_time_s = wall_before + time.perf_counter() - start
-            record = _record(snapshot, state.t * tau, attempt * tau, stats, outcome.newton_iterations)
+            record = _record(snapshot, state.t * tau, attempt * tau, stats, outcome.newton_iterations, remeshed)
             context.history.append(record)
             for obs in observers:
                 reason = obs.handle(context, snapshot)
                 if reason and not status:
                     status, converged = reason, reason.startswith(STEADY_REASONS)
                     context.status = status
+            remeshed = not status and _needs_remesh(problem, snapshot)
+            if remeshed:
+                began = time.perf_counter()
+                problem, state = _remesh(problem, state, snapshot)
+                stepper, _ = make_scheme(problem)  # forms, free dofs and factorization belong to the mesh
+                controller.restore(())  # the transfer's jump is no step history: restart the error memory
+                context.problem, context.state = problem, state
+                context.solver_reset = stepper.jacobian.invalidate
+                if traction is not None:
+                    observers.remove(traction)
+                    traction = problem.maxwell.observer() if problem.maxwell is not None else None
+                    traction.initialize(context)
+                    observers.insert(0, traction)
+                stats.remeshes += 1
+                stats.remesh_time_s += time.perf_counter() - began
+                log.debug("remesh %d at t=%.4g s: %d elements", stats.remeshes, state.t * tau, problem.mesh.ne)
     except KeyboardInterrupt:
         status = INTERRUPTED
     stats.wall_time_s = wall_before + time.perf_counter() - start

@@ -10,7 +10,7 @@ from ..io.output import RunFolder, prepare_run_dir
 from ..model.config_io import differing_keys, load_config
 from ..model.parameters import Config, ConfigError
 from ..observe.migration import BoxContactStop, SteadyMigrationStop
-from ..observe.observers import CoreWatch, LogObserver, ProgressBar, SteadyStateStop
+from ..observe.observers import CoreWatch, LogObserver, ProgressBar, ResolutionWatch, SteadyStateStop
 from ..observe.records import Result
 from .driver import simulate
 
@@ -60,8 +60,9 @@ def run(
         SteadyStateStop.from_config(cfg),
         SteadyMigrationStop.from_config(cfg),
         LogObserver(),
+        ResolutionWatch(),
     ]
-    if cfg.mesh.h_far > 0.0:  # graded: warn if the membrane leaves the core of edge h
+    if cfg.mesh.kind == "graded":  # graded: warn if the membrane leaves the core of edge h
         core = core_edges(cfg.mesh.h, cfg.mesh.core) * cfg.mesh.h
         observers.insert(1, CoreWatch(core, CONTACT_GAP_PER_B * cfg.phase_field.b))
     if progress:

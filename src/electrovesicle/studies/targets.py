@@ -26,11 +26,11 @@ FIELD_STEPPING = ("time.dt0=1.0", "time.dt_min=1.0e-3")
 docs/reproduction/ were computed with (the field transients, flexoelectric above all, are faster than the paper's
 0.1 s floor on our meshes). The default automatic first step starts such runs too (validation.md §17); pinning
 keeps the committed tables reproducible to the digit."""
-GRADED_CELL = ("mesh.h_far=1.5e-6", "mesh.core=1.4e-5")
+GRADED_CELL = ("mesh.kind=graded", "mesh.h_far=1.5e-6", "mesh.core=1.4e-5")
 """Ramps whose vesicle stays at the centre (e11 = 0): the paper's 0.75 um elements on r, |z| <= 14 um, growing to
 1.5 um beyond. Measured against the uniform paper mesh: Case I F_bm 2.4e-7, dp 8.1e-5, aspect 7e-8 apart; 40 % fewer
 elements (docs/performance.md, graded mesh). Not for migrating vesicles, which leave the core."""
-QUICK_GRADED = ("mesh.h_far=4.0e-6",)
+QUICK_GRADED = ("mesh.kind=graded", "mesh.h_far=4.0e-6")
 """``--quick`` keeps those targets graded: 2 um elements on the core, growing to 4 um."""
 
 
@@ -144,10 +144,10 @@ _TARGET_LIST = [
         "Ramp 0 -> 200 kV/m, Vesicle set",
         "vesicle",
         kind="ramp",
-        overrides=("mesh.h=1.95e-6", "phase_field.b=1.3e-6", "mesh.h_far=3.9e-6", "mesh.core=3.0e-5", *FIELD_STEPPING),
+        overrides=("mesh.kind=graded", "mesh.h=1.95e-6", "phase_field.b=1.3e-6", "mesh.h_far=3.9e-6", "mesh.core=3.0e-5", *FIELD_STEPPING),
         levels=tuple(i * 5.0e4 for i in range(5)),
         level_classes=("sphere", None, None, None, "drum"),
-        quick_overrides=("mesh.h=4.0e-6", "phase_field.b=2.0e-6", "mesh.h_far=8.0e-6"),
+        quick_overrides=("mesh.kind=graded", "mesh.h=4.0e-6", "phase_field.b=2.0e-6", "mesh.h_far=8.0e-6"),
         notes="sphere -> drum (Riske & Dimova). Mesh: the paper gives no mesh for this box (156 um); we use "
         "h = 1.95 um (its 40 x 80 elements) with b = 1.3 um (b / h as on the Cell mesh) on r, |z| <= 30 um, "
         "growing to 3.9 um beyond.",

@@ -1,0 +1,129 @@
+"""Triangle mesh of the (r, z) half plane, fine in a band around the membrane (``mesh.kind = "adaptive"``).
+
+netgen meshes the box r in [0, W/2], |z| <= L/2 with a local size field: edge ``h_interface`` at points filling
+the band of half-width ``band`` around the C = 0 contour (the contour and its offset copies along the normals,
+``h_interface`` apart), growing by netgen's grading to ``h_far`` elsewhere. The band covers the tanh profile's
+tails (C = tanh(3 / sqrt2) = 0.97 at 3 b), where the bending, area and field densities live. The mesh moves with
+the vesicle by remeshing (:mod:`electrovesicle.fem.transfer`); the contour a mesh was built around is kept, so a
+run can measure how far the membrane has moved from it (:meth:`InterfaceMesh.drift`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from netgen.geom2d import SplineGeometry
+from netgen.meshing import MeshingParameters
+from ngsolve import Mesh
+from scipy.spatial import cKDTree
+
+__all__ = ["GRADING", "InterfaceMesh", "resample_polyline"]
+
+GRADING = 0.3
+"""netgen's grading: how fast the element size may grow away from the band (0 uniform ... 1 abrupt)."""
+OPTIMIZATION_STEPS = 1
+"""netgen's 2D smoothing passes: 1 meshes a 13 k-triangle Cell mesh in 0.8 s, 3 (netgen's default) in 1.5 s."""
+SAMPLES_PER_H = 2
+"""Observation grid points per ``h_interface`` in the window around the band (contours and C maps)."""
+
+
+def resample_polyline(points: np.ndarray, spacing: float) -> np.ndarray:
+    """Points along a polyline (n, 2), about ``spacing`` apart, end points kept (a copy if shorter than 2)."""
+    if len(points) < 2:
+        return np.array(points, dtype=float).reshape(-1, 2)
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(points, axis=0), axis=1))])
+    n = max(2, math.ceil(s[-1] / spacing) + 1)
+    t = np.linspace(0.0, s[-1], n)
+    return np.column_stack([np.interp(t, s, points[:, 0]), np.interp(t, s, points[:, 1])])
+
+
+def _normals(points: np.ndarray) -> np.ndarray:
+    """Unit normals of a polyline (n, 2) at its points (central differences, one-sided at the ends)."""
+    tangent = np.gradient(points, axis=0)
+    tangent /= np.maximum(np.linalg.norm(tangent, axis=1), 1e-300)[:, None]
+    return np.column_stack([tangent[:, 1], -tangent[:, 0]])
+
+
+@dataclass(frozen=True)
+class InterfaceMesh:
+    """An interface-adapted triangle mesh; lengths in solver units (um).
+
+    Args:
+        half_width, half_height: the box r in [0, half_width], z in [-half_height, half_height].
+        h_interface: element size in the band.
+        band: half-width of the band around the contour.
+        h_far: largest element size.
+        contour: the C = 0 contour (n, 2) the band is built around (r, z), from axis to axis.
+    """
+
+    half_width: float
+    half_height: float
+    h_interface: float
+    band: float
+    h_far: float
+    contour: np.ndarray = field(compare=False, repr=False)
+
+    graded = False
+    kind = "adaptive"
+
+    @property
+    def fine_edge_z(self) -> float:
+        """Element size where the membrane is (the band's)."""
+        return self.h_interface
+
+    def size_points(self) -> np.ndarray:
+        """Points (m, 2) where the size field is restricted to ``h_interface``: the band's offset copies."""
+        h = self.h_interface
+        line = resample_polyline(np.asarray(self.contour, dtype=float), h)
+        if len(line) < 2:
+            return line
+        normals = _normals(line)
+        offsets = np.arange(-math.ceil(self.band / h), math.ceil(self.band / h) + 1) * h
+        pts = (line[None, :, :] + offsets[:, None, None] * normals[None, :, :]).reshape(-1, 2)
+        inside = (pts[:, 0] >= 0.0) & (pts[:, 0] <= self.half_width) & (np.abs(pts[:, 1]) <= self.half_height)
+        return pts[inside]
+
+    def build(self) -> Mesh:
+        """The NGSolve mesh; x is r, y is z; boundaries bottom, right, top, left (= axis), as the box meshes."""
+        W, H = self.half_width, self.half_height
+        geo = SplineGeometry()
+        corners = [geo.AppendPoint(*p) for p in ((0.0, -H), (W, -H), (W, H), (0.0, H))]
+        for (i, j), name in zip(((0, 1), (1, 2), (2, 3), (3, 0)), ("bottom", "right", "top", "left"), strict=True):
+            geo.Append(["line", corners[i], corners[j]], bc=name)
+        params = MeshingParameters(maxh=self.h_far, grading=GRADING, optsteps2d=OPTIMIZATION_STEPS)
+        for r, z in self.size_points():
+            params.RestrictH(float(r), float(z), 0.0, self.h_interface)
+        return Mesh(geo.GenerateMesh(mp=params))
+
+    def window(self) -> tuple[float, float, float, float]:
+        """The band's bounding box (r_min, r_max, z_min, z_max), clipped to the box."""
+        c = np.asarray(self.contour, dtype=float)
+        if len(c) == 0:
+            return 0.0, self.half_width, -self.half_height, self.half_height
+        m = self.band + 2.0 * self.h_interface
+        return (
+            0.0,
+            min(self.half_width, float(np.max(c[:, 0])) + m),
+            max(-self.half_height, float(np.min(c[:, 1])) - m),
+            min(self.half_height, float(np.max(c[:, 1])) + m),
+        )
+
+    def sample_axes(self, per_element: int) -> tuple[np.ndarray, np.ndarray]:
+        """Regular r and z sample points, ``min(per_element, SAMPLES_PER_H)`` per h_interface, over the window."""
+        r0, r1, z0, z1 = self.window()
+        step = self.h_interface / min(per_element, SAMPLES_PER_H)
+        return (
+            np.linspace(r0, r1, max(2, math.ceil((r1 - r0) / step) + 1)),
+            np.linspace(z0, z1, max(2, math.ceil((z1 - z0) / step) + 1)),
+        )
+
+    def drift(self, contour: np.ndarray) -> float:
+        """Largest distance (um) from a point of ``contour`` to the polyline this mesh was built around."""
+        ref = resample_polyline(np.asarray(self.contour, dtype=float), 0.25 * self.h_interface)
+        pts = np.asarray(contour, dtype=float)
+        if len(pts) == 0 or len(ref) == 0:
+            return math.inf
+        distance, _ = cKDTree(ref).query(pts)
+        return float(np.max(distance))

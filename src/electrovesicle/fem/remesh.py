@@ -1,0 +1,93 @@
+"""A new interface mesh around the current membrane, and the state moved onto it.
+
+:func:`remesh` builds a :class:`~electrovesicle.fem.problem.PhaseFieldProblem` on an
+:class:`~electrovesicle.fem.interface_mesh.InterfaceMesh` around a given contour and moves solution vectors
+onto it (:mod:`electrovesicle.fem.transfer`): every H1 field by nodal P2 interpolation, each level's volume
+and area functionals restored to their values on the old mesh, the multipliers copied. The current state's P
+(and S) are then the discrete projections of its C (eq 32), so the state is consistent on the new mesh, and
+the constraint targets (V_0, A_0) are the old problem's: a remesh never changes what the flow holds.
+"""
+
+from __future__ import annotations
+
+import ngsolve as ng
+import numpy as np
+
+from .interface_mesh import InterfaceMesh
+from .problem import PhaseFieldProblem
+from .transfer import evaluate, nodal_p2, restore_constraints
+
+__all__ = ["remesh", "transfer_C", "transfer_vectors"]
+
+
+def _h1_blocks(problem: PhaseFieldProblem) -> list[int]:
+    """Offsets of the H1 blocks (C, P, then phi and S if present) in a solution vector."""
+    n = problem.n_scalar
+    blocks = [0, n]
+    if problem.field_on:
+        blocks.append(2 * n + 2)
+        if problem.flexoelectric:
+            blocks.append(3 * n + 2)
+    return blocks
+
+
+def transfer_vectors(old: PhaseFieldProblem, new: PhaseFieldProblem, vectors: list[np.ndarray]) -> list[np.ndarray]:
+    """Solution vectors of ``old`` moved onto ``new`` (same config, another mesh), constraints restored."""
+    nodes = nodal_p2(new.scalar_space)
+    old_blocks, new_blocks = _h1_blocks(old), _h1_blocks(new)
+    n_old, n_new = old.n_scalar, new.n_scalar
+    fields: list[ng.CoefficientFunction] = []
+    held: list[tuple[float, float]] = []
+    holders = []
+    for u in vectors:
+        gf = ng.GridFunction(old.space)
+        gf.vec.FV().NumPy()[:] = u
+        holders.append(gf)
+        components = gf.components
+        fields += [components[i] for i in range(len(components)) if i not in (2, 3)]
+        f = old.functionals_of_C(u)
+        held.append((f[0], f[1]))
+    values = evaluate(fields, old.mesh, nodes.points)
+    dofs = nodes.dofs(values)
+    fixed = ~np.array(new.scalar_space.FreeDofs(), dtype=bool)
+    one = new.outer_value()
+    out = []
+    per = len(old_blocks)
+    for level, u in enumerate(vectors):
+        v = np.zeros(new.space.ndof)
+        for j, offset in enumerate(new_blocks):
+            v[offset : offset + n_new] = dofs[level * per + j]
+        v[2 * n_new : 2 * n_new + 2] = u[2 * n_old : 2 * n_old + 2]  # dp, gamma
+        C = v[:n_new]
+        C[fixed] = one[fixed]  # the box values of C and P exactly (paper §5.1)
+        v[n_new : 2 * n_new][fixed] = 0.0
+        volume, area = held[level]
+        v[:n_new] = restore_constraints(C, nodes, new.scalar_space, volume, area, new.nd.b, new.integrate_many)
+        out.append(v)
+    out[0] = new.consistent_state(out[0])
+    return out
+
+
+def transfer_C(old: PhaseFieldProblem, new: PhaseFieldProblem, u: np.ndarray) -> np.ndarray:
+    """The C dofs of ``old``'s solution vector u interpolated onto ``new``'s triangle mesh, box values exact."""
+    nodes = nodal_p2(new.scalar_space)
+    gf = ng.GridFunction(old.space)
+    gf.vec.FV().NumPy()[:] = u[: old.space.ndof]
+    C = nodes.dofs(evaluate([gf.components[0]], old.mesh, nodes.points))[0]
+    fixed = ~np.array(new.scalar_space.FreeDofs(), dtype=bool)
+    C[fixed] = new.outer_value()[fixed]
+    return C
+
+
+def remesh(
+    problem: PhaseFieldProblem, vectors: list[np.ndarray], contour: np.ndarray
+) -> tuple[PhaseFieldProblem, list[np.ndarray]]:
+    """A problem on a new interface mesh around ``contour`` (um) and ``vectors`` moved onto it (current first)."""
+    layout = problem.layout
+    assert isinstance(layout, InterfaceMesh), "only the adaptive mesh is remeshed"
+    new_layout = InterfaceMesh(
+        layout.half_width, layout.half_height, layout.h_interface, layout.band, layout.h_far, np.asarray(contour)
+    )
+    new = PhaseFieldProblem(problem.config, new_layout)
+    new.target_volume, new.target_area = problem.target_volume, problem.target_area
+    return new, transfer_vectors(problem, new, vectors)
