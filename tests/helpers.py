@@ -1,12 +1,19 @@
-"""Helpers shared by the tests (and benchmarks/convergence.py): steps without error control, and a
-finite-difference check of NGSolve's linearization."""
+"""Helpers shared by the tests (and benchmarks/convergence.py): steps without error control, a
+finite-difference check of NGSolve's linearization, and a reader of the VTK series of a run folder.
+
+The ``.vtu`` files of ``ngsolve.VTKOutput`` are XML with the arrays in a raw appended block (each array a UInt32
+byte count, then the little-endian values): :func:`read_vtu` parses the XML head and decodes the arrays."""
 
 from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import ngsolve as ng
 import numpy as np
 
 from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.io.vtk_series import SERIES_FILE
 from electrovesicle.stepping.stepper import BDFStepper, SolverState, StepOutcome
 
 
@@ -39,3 +46,45 @@ def linearization_check(
     fd = (res_plus.FV().NumPy() - res_minus.FV().NumPy()) / (2 * eps)
     exact = jv.FV().NumPy()
     return float(np.linalg.norm(fd - exact)) / max(float(np.linalg.norm(exact)), 1e-300)
+
+
+VTK_TYPES = {"Float64": "<f8", "Float32": "<f4", "Int32": "<i4", "Int64": "<i8", "UInt8": "u1"}
+
+
+def read_vtu(path: Path) -> dict[tuple[str, str], np.ndarray]:
+    """The arrays of a ``.vtu`` by (section, name): sections FieldData, Points and PointData."""
+    data = path.read_bytes()
+    head, marker, tail = data.partition(b'<AppendedData encoding="raw">')
+    assert marker, f"{path}: no raw appended data"
+    raw = tail[tail.index(b"_") + 1 :]
+    root = ET.fromstring(head + b"</VTKFile>")
+    assert root.get("type") == "UnstructuredGrid"
+    arrays: dict[tuple[str, str], np.ndarray] = {}
+    for section in ("FieldData", "Points", "PointData"):
+        for element in root.iter(section):
+            for array in element.iter("DataArray"):
+                if array.get("format") == "ascii":
+                    values = np.array((array.text or "").split(), dtype=float)
+                else:
+                    offset = int(array.get("offset", "0"))
+                    size = int(np.frombuffer(raw[offset : offset + 4], "<u4")[0])
+                    values = np.frombuffer(raw[offset + 4 : offset + 4 + size], VTK_TYPES[array.get("type", "")])
+                components = int(array.get("NumberOfComponents", "1"))
+                arrays[section, array.get("Name", "")] = values.reshape(-1, components) if components > 1 else values
+    return arrays
+
+
+def point_arrays(path: Path) -> set[str]:
+    return {name for section, name in read_vtu(path) if section == "PointData"}
+
+
+def check_series(fields: Path) -> list[tuple[float, Path]]:
+    """The collection's (time, file): a VTK Collection, strictly time-ordered, every file there."""
+    root = ET.parse(fields / SERIES_FILE).getroot()
+    assert root.tag == "VTKFile" and root.get("type") == "Collection"
+    entries = [(float(d.attrib["timestep"]), fields / d.attrib["file"]) for d in root.iter("DataSet")]
+    times = [t for t, _ in entries]
+    assert times == sorted(set(times)), times
+    for _, path in entries:
+        assert path.is_file(), path
+    return entries

@@ -9,6 +9,7 @@ import sys
 
 import pytest
 from conftest import TINY
+from helpers import check_series, point_arrays
 
 from electrovesicle.cli import main
 
@@ -59,8 +60,11 @@ def test_run_writes_a_complete_folder(tmp_path):
     assert times == sorted(times)
     for name in ("phase_field.png", "contours.png", "histories.png", "interface_width.png", "phase_field.gif"):
         assert (out / "figures" / name).stat().st_size > 1000
-    for name in ("fields.pvd", "state.h5", "contours.h5"):
+    for name in ("series.pvd", "state.h5", "contours.h5"):
         assert (out / "fields" / name).is_file()
+    snapshots = check_series(out / "fields")  # every output.every steps and the end, C and P only without field
+    assert len(snapshots) >= 2 and snapshots[-1][0] == pytest.approx(summary["time"])
+    assert all(point_arrays(path) == {"C", "P"} for _, path in snapshots)
     assert json.loads((out / "status.json").read_text())["status"] == "finished"
     assert "[geometry]" in (out / "config.toml").read_text()
     # a second run into the same folder is refused and changes nothing

@@ -16,6 +16,7 @@ import h5py
 import numpy as np
 import pytest
 from conftest import TINY
+from helpers import check_series
 
 ARGS = [arg for item in [*TINY, "output.checkpoint_every=3"] for arg in ("--set", item)]
 EXCLUDED = {"wall_time_s"}  # the only summary number that depends on the interruption
@@ -56,6 +57,8 @@ def _assert_same_run(out: Path, reference: Path) -> None:
     np.testing.assert_allclose(
         [float(r["bending_energy_J"]) for r in rows], [float(r["bending_energy_J"]) for r in ref_rows], rtol=1e-8
     )
+    # the VTK series: the snapshots of the uninterrupted run, at the same times, each file there once
+    assert [t for t, _ in check_series(out / "fields")] == [t for t, _ in check_series(reference / "fields")]
 
 
 def _rows_written(path: Path) -> int:

@@ -1,4 +1,5 @@
-"""What the discretized problem tells about a state: its functionals in SI units and point samples of C and phi.
+"""What the discretized problem tells about a state: its functionals in SI units, point samples of C and phi and
+the fields written for visualization.
 
 A mixin of :class:`~electrovesicle.fem.problem.PhaseFieldProblem`: it reads the problem's mesh, spaces and
 solution GridFunction and never changes the state (it loads u into the solution, as every evaluation does).
@@ -17,6 +18,9 @@ from ..model.scaling import Dimensionless, Scales
 from . import forms
 from .electric_terms import ElectricTerms
 from .potential import transmembrane_voltages
+
+if TYPE_CHECKING:
+    from .maxwell_coupling import MaxwellCoupling
 
 __all__ = ["Functionals", "Observation"]
 
@@ -46,6 +50,7 @@ class Observation:
     solution: ng.GridFunction
     electric: ElectricTerms | None
     field_on: bool
+    maxwell: MaxwellCoupling | None
     r: ng.CoefficientFunction
     _located: tuple[np.ndarray, np.ndarray, object] | None
 
@@ -115,3 +120,37 @@ class Observation:
         values = C(pts).ravel()
         grads = ng.Norm(ng.grad(C))(pts).ravel() if gradient else None
         return values, grads
+
+    def output_fields(self, u: np.ndarray) -> dict[str, ng.CoefficientFunction]:
+        """The fields of state u for visualization, by name: C, P and, with a field, phi and E = -grad phi in SI.
+
+        ``C`` (-) and ``P`` (solver units, k / um) always. With an applied field (paper model, or the Maxwell model
+        with E0 > 0) also ``phi_V`` (V) and ``E_V_per_m`` (V/m) as (E_r, E_z, 0): the zero third component lets
+        VTK readers (ParaView's Glyph, Stream Tracer) take it as a vector in the (x = r, y = z) plane. An AC
+        phasor phi = phi_re + i phi_im (the physical potential is phi_re cos(wt) - phi_im sin(wt)) gives
+        ``phi_re_V``, ``phi_im_V``, ``E_re_V_per_m`` and ``E_im_V_per_m`` instead. The Maxwell potential is solved
+        anew for the C of u (one linear solve); the paper model's is the phi stored in u.
+
+        The coefficient functions read the problem's GridFunctions: evaluate them before the next
+        ``set_solution``.
+        """
+        self.set_solution(u)
+        C = self.solution.components[0]
+        fields = {"C": C, "P": self.solution.components[1]}
+        phi: ng.GridFunction | None = None
+        if self.field_on:
+            phi = self.solution.components[4]
+        elif self.maxwell is not None and self.maxwell.solver is not None:
+            phi = self.maxwell.solver.solve(C, self.nd.E0)
+        if phi is None:
+            return fields
+        volts, per_length = self.scales.potential, self.scales.potential / self.scales.length
+        grad = ng.grad(phi)
+        parts = {"": (phi, grad)}
+        if phi.space.is_complex:
+            parts = {"_re": (phi.real, grad.real), "_im": (phi.imag, grad.imag)}
+        for tag, (value, gradient) in parts.items():
+            E = -per_length * gradient
+            fields[f"phi{tag}_V"] = volts * value
+            fields[f"E{tag}_V_per_m"] = ng.CoefficientFunction((E[0], E[1], 0.0))
+        return fields

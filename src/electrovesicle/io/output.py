@@ -1,15 +1,15 @@
 """The self-describing run folder, written as the run goes (an observer).
 
 Layout: ``config.toml`` (resolved), ``status.json``, ``history.csv`` (one row per accepted step,
-SI columns, flushed every row), ``fields/`` (VTK series of C and P for ParaView, the C = 0
-contours in ``contours.h5`` and the final state in HDF5), ``figures/`` (PNG and GIF),
-``summary.json`` (written atomically at the end).
+SI columns, flushed every row), ``fields/`` (the VTK time series for ParaView, ``series.pvd`` over
+``vtu/mesh{k}_step{n}.vtu`` with C, P and, with a field, phi and E (:mod:`electrovesicle.io.vtk_series`), the
+C = 0 contours in ``contours.h5`` and the final state in HDF5), ``figures/`` (PNG and GIF), ``summary.json``
+(written atomically at the end).
 """
 
 from __future__ import annotations
 
 import csv
-import json
 import os
 import shutil
 from pathlib import Path
@@ -17,7 +17,6 @@ from typing import Any
 
 import h5py
 import matplotlib.pyplot as plt
-import ngsolve as ng
 import numpy as np
 
 from .._version import __version__
@@ -25,27 +24,14 @@ from ..model.config_io import dump_toml
 from ..model.parameters import ConfigError
 from ..observe.observables import Snapshot
 from . import plotting
+from .atomic import atomic_write_text, write_json_atomic
 from .state_io import STATE_FILE, save_state
+from .vtk_series import VTKSeries
 
 __all__ = ["RunFolder", "atomic_write_text", "prepare_run_dir", "write_json_atomic"]
 
 MAX_GIF_FRAMES = 60
 CONTOURS_SHOWN = 8
-
-
-def write_json_atomic(path: Path, data: dict[str, Any]) -> None:
-    """Write JSON through a temporary file in the same folder, fsync, rename."""
-    atomic_write_text(path, json.dumps(data, indent=2, allow_nan=False))
-
-
-def atomic_write_text(path: Path, text: str) -> None:
-    """Write text through a temporary file in the same folder, fsync, rename."""
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "w") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
 
 
 def prepare_run_dir(path: Path, overwrite: bool = False) -> None:
@@ -73,30 +59,21 @@ class RunFolder:
         self.every = every
         self._csv: Any = None
         self._writer: Any = None
-        self._vtk: Any = None
+        self._vtk: VTKSeries | None = None
         self._frames: list[tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
         self._contours: list[tuple[float, np.ndarray]] = []
 
     def initialize(self, context: Any) -> None:
         (self.path / "fields").mkdir(parents=True, exist_ok=True)
         (self.path / "figures").mkdir(exist_ok=True)
-        series = "fields"
+        self._vtk = VTKSeries(self.path / "fields")
         if context.resumed:
             self._reload_outputs()
-            series = f"fields_resumed_at_step{context.stats.steps:06d}"
+            self._vtk.resume(context.history[-1]["time_s"])
         else:
             atomic_write_text(self.path / "config.toml", dump_toml(context.config))
         write_json_atomic(self.path / "status.json", {"status": "running", "version": __version__})
         self._open_history(context.history if context.resumed else [])
-        problem = context.problem
-        C, P = problem.solution.components[0], problem.solution.components[1]
-        self._vtk = ng.VTKOutput(
-            ma=problem.mesh,
-            coefs=[C, P],
-            names=["C", "P"],
-            filename=str(self.path / "fields" / series),
-            subdivision=1,
-        )
 
     def _open_history(self, rows: list[dict[str, float]]) -> None:
         """(Re)write history.csv with ``rows`` atomically, then keep it open for appending."""
@@ -145,8 +122,8 @@ class RunFolder:
 
     def _write_fields(self, context: Any, snapshot: Snapshot) -> None:
         t = context.history[-1]["time_s"]
-        context.problem.set_solution(context.state.u)
-        self._vtk.Do(time=t)
+        assert self._vtk is not None, "initialize() first"
+        self._vtk.write(context.problem, context.state.u, t, context.stats.steps)  # the problem of now (remeshing)
         keep_frame = len(self._frames) < MAX_GIF_FRAMES
         with h5py.File(self.path / "fields" / "contours.h5", "a") as f:
             if "grid_r" not in f:
