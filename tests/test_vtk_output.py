@@ -101,7 +101,7 @@ def test_resume_drops_the_snapshots_after_the_checkpoint(tmp_path):
     problem = PhaseFieldProblem(_config("cell-case1"))
     u = problem.initial_state()
     series = VTKSeries(tmp_path)
-    for step, t in enumerate((0.0, 1.0, 2.0)):
+    for step, t in enumerate(np.array([0.0, 1.0, 2.0])):  # numpy times are written as plain numbers
         series.write(problem, u, t, step)
     resumed = VTKSeries(tmp_path)
     resumed.resume(1.0)

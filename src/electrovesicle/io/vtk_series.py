@@ -61,7 +61,7 @@ class SeriesEntry:
 
 def series_text(entries: list[SeriesEntry]) -> str:
     """The collection file of ``entries`` (VTK XML, type ``Collection``)."""
-    rows = "".join(f'    <DataSet timestep="{e.time!r}" part="0" file="{e.file}"/>\n' for e in entries)
+    rows = "".join(f'    <DataSet timestep="{float(e.time)!r}" part="0" file="{e.file}"/>\n' for e in entries)
     return (
         '<?xml version="1.0"?>\n'
         "<!-- electrovesicle: timestep in s; point coordinates x = r, y = z in micrometres -->\n"
@@ -92,7 +92,7 @@ def _with_field_data(vtu: bytes, time: float) -> bytes:
         return vtu
     arrays = (("TimeValue", time), ("length_unit_m", LENGTH_UNIT_M))
     block = "".join(
-        f'<DataArray type="Float64" Name="{name}" NumberOfTuples="1" format="ascii">{value!r}</DataArray>\n'
+        f'<DataArray type="Float64" Name="{name}" NumberOfTuples="1" format="ascii">{float(value)!r}</DataArray>\n'
         for name, value in arrays
     )
     end = at + len(_GRID_TAG)
@@ -125,7 +125,7 @@ class VTKSeries:
         The snapshots up to ``time`` stay; later ones (the resumed run recomputes them) leave the collection and
         are deleted. The next snapshot starts a new mesh number.
         """
-        self.entries = read_series(self.path)
+        self.entries, time = read_series(self.path), float(time)
         self._drop(lambda t: t > time)
         indices = [int(m.group(1)) for p in (self.folder / VTU_DIR).glob("*.vtu") if (m := _SNAPSHOT.search(p.name))]
         self.mesh_index = max(indices, default=-1)
@@ -140,6 +140,7 @@ class VTKSeries:
         Returns:
             The ``.vtu`` written.
         """
+        time = float(time)  # a numpy scalar's repr is not a number in XML
         if self._mesh_changed(problem):
             self.mesh_index += 1
             self._problem, self._mesh = weakref.ref(problem), weakref.ref(problem.mesh)
