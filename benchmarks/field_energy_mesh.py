@@ -25,7 +25,13 @@ def main() -> None:
     parser.add_argument("--b", type=float, default=5e-7, help="interface width (m)")
     args = parser.parse_args()
     for h in (h for h in EDGES if h <= 1.5 * args.b):
-        overrides = [f"phase_field.b={args.b}", f"mesh.h={h}", "mesh.kind=graded", "mesh.h_far=3e-6", "mesh.core=1.4e-5"]
+        overrides = [
+            f"phase_field.b={args.b}",
+            f"mesh.h={h}",
+            "mesh.kind=graded",
+            "mesh.h_far=3e-6",
+            "mesh.core=1.4e-5",
+        ]
         start = time.perf_counter()
         problem = PhaseFieldProblem(apply_overrides(load_preset("cell-case2"), overrides))
         u = problem.initial_state()

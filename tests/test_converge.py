@@ -7,7 +7,6 @@ import csv
 import json
 import math
 import shutil
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -112,10 +111,10 @@ def test_widths_are_sorted_and_the_mesh_follows_b():
     implied = plan_widths(base, [1e-6, 5e-7])  # the config's own h/b = 1.5
     assert implied.h_per_b == pytest.approx(2 / 3)
     assert [c.mesh.h for c in implied.configs.values()] == pytest.approx([1.5e-6, 7.5e-7])
-    graded = ev.with_overrides(base, {"mesh.h_far": 2e-6, "mesh.core": 1.5e-5})
+    graded = ev.with_overrides(base, {"mesh.kind": "graded", "mesh.h_far": 2e-6, "mesh.core": 1.5e-5})
     assert mesh_kind(graded) == "graded" and mesh_key(graded) == "mesh.h"
-    adaptive = SimpleNamespace(mesh=SimpleNamespace(kind="adaptive", h=2e-6, h_interface=5e-7))
-    assert mesh_key(adaptive) == "mesh.h_interface" and mesh_kind(adaptive) == "adaptive"  # type: ignore[arg-type]
+    adaptive = ev.with_overrides(base, {"mesh.kind": "adaptive"})
+    assert mesh_key(adaptive) == "mesh.h_interface" and mesh_kind(adaptive) == "adaptive"
 
 
 RUN = ["--h-per-b", "1", "--set", "time.t_end=2", "--set", "time.dt0=1.0", "--no-progress"]

@@ -90,7 +90,9 @@ def test_graded_mesh_gives_the_uniform_mesh_equilibrium():
     difference (validation.md §14)."""
     base = ["mesh.h=2e-6", "phase_field.b=1e-6", "time.dt0=1.0", "time.dt_min=1e-3", "field.E0=3e4"]
     uniform = run(apply_overrides(load_preset("cell-case2"), base)).summary
-    graded = run(apply_overrides(load_preset("cell-case2"), [*base, "mesh.kind=graded", "mesh.h_far=6e-6", "mesh.core=14e-6"])).summary
+    graded = run(
+        apply_overrides(load_preset("cell-case2"), [*base, "mesh.kind=graded", "mesh.h_far=6e-6", "mesh.core=14e-6"])
+    ).summary
     assert graded["status"] == uniform["status"] == "equilibrium"
     assert graded["shape_class"] == uniform["shape_class"]
     for key in (*FIELD_OBSERVABLES, "transmembrane_voltage_top_V"):

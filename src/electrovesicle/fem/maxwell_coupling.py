@@ -28,6 +28,7 @@ from ..model.scaling import Dimensionless, Scales
 from .geometry import extract_contour
 from .maxwell_potential import LeakyMedia, MaxwellPotentialSolver
 from .maxwell_stress import InterfaceTraction, interface_traction
+from .interface_mesh import InterfaceMesh
 from .mesh import BoxMesh
 
 __all__ = ["Discretization", "FacesOutsideMeshError", "MaxwellCoupling", "extend_along_normals", "interface_weight"]
@@ -78,7 +79,7 @@ class Discretization(Protocol):
     config: Config
     nd: Dimensionless
     scales: Scales
-    box: BoxMesh
+    layout: BoxMesh | InterfaceMesh
     mesh: ng.Mesh
     solution: ng.GridFunction
 

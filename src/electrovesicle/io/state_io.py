@@ -8,13 +8,13 @@ from pathlib import Path
 import h5py
 import numpy as np
 
+from ..fem.geometry import extract_contour
 from ..fem.interface_mesh import InterfaceMesh
 from ..fem.problem import PhaseFieldProblem, default_layout
 from ..fem.remesh import transfer_C
-from ..fem.geometry import extract_contour
+from ..model.parameters import ConfigError
 from ..model.scaling import Dimensionless
 from ..observe.observables import sample_grid
-from ..model.parameters import ConfigError
 
 __all__ = ["STATE_FILE", "load_state_C", "save_state", "state_contour"]
 

@@ -140,7 +140,9 @@ class MeshSpec(Section):
         "growing to h_far, remeshed as the contour moves",
         choices=MESH_KINDS,
     )
-    h: float = param(7.5e-7, "m", "uniform and graded meshes: element edge (0.75 um gives 40 x 80 on the Cell box)", lo=0)
+    h: float = param(
+        7.5e-7, "m", "uniform and graded meshes: element edge (0.75 um gives 40 x 80 on the Cell box)", lo=0
+    )
     h_far: float = param(
         0.0,
         "m",
@@ -159,8 +161,12 @@ class MeshSpec(Section):
         auto=True,
     )
     band: float = param(
-        4.0, "b", "adaptive mesh: half-width of the fine band around the C = 0 contour, in units of phase_field.b",
-        lo=1.0, lo_open=False, hi=20.0,
+        4.0,
+        "b",
+        "adaptive mesh: half-width of the fine band around the C = 0 contour, in units of phase_field.b",
+        lo=1.0,
+        lo_open=False,
+        hi=20.0,
     )
     remesh_fraction: float = param(
         0.5,

@@ -14,6 +14,7 @@ if TYPE_CHECKING:
 
 __all__ = ["make_summary"]
 
+
 def _clean(value: float) -> float | None:
     return None if isinstance(value, float) and not math.isfinite(value) else value
 

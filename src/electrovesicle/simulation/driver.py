@@ -72,7 +72,9 @@ def _needs_remesh(problem: PhaseFieldProblem, snapshot: Snapshot) -> bool:
     return drift > problem.nd.remesh_fraction * layout.band
 
 
-def _remesh(problem: PhaseFieldProblem, state: SolverState, snapshot: Snapshot) -> tuple[PhaseFieldProblem, SolverState]:
+def _remesh(
+    problem: PhaseFieldProblem, state: SolverState, snapshot: Snapshot
+) -> tuple[PhaseFieldProblem, SolverState]:
     """A problem on a new interface mesh around the current contour, with the state and its history moved."""
     vectors = [state.u] + [u for _, u in state.previous]
     new, moved = remesh(problem, vectors, snapshot.contour / problem.scales.length)
@@ -224,9 +226,9 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
                 controller.restore(())  # the transfer's jump is no step history: restart the error memory
                 context.problem, context.state = problem, state
                 context.solver_reset = stepper.jacobian.invalidate
-                if traction is not None:
+                if traction is not None and problem.maxwell is not None:  # the traction of the new mesh
                     observers.remove(traction)
-                    traction = problem.maxwell.observer() if problem.maxwell is not None else None
+                    traction = problem.maxwell.observer()
                     traction.initialize(context)
                     observers.insert(0, traction)
                 stats.remeshes += 1

@@ -95,19 +95,16 @@ def width_dir(b: float) -> str:
 
 def mesh_key(config: Config) -> str:
     """The config key holding the element size at the interface: ``mesh.h_interface`` on an adaptive mesh."""
-    return "mesh.h_interface" if getattr(config.mesh, "kind", None) == "adaptive" else "mesh.h"
+    return "mesh.h_interface" if config.mesh.kind == "adaptive" else "mesh.h"
 
 
 def mesh_kind(config: Config) -> str:
-    """``mesh.kind`` where the config has it; otherwise ``graded`` when ``mesh.h_far > 0``, else ``uniform``."""
-    kind = getattr(config.mesh, "kind", None)
-    if isinstance(kind, str) and kind:
-        return kind
-    return "graded" if getattr(config.mesh, "h_far", 0.0) > 0.0 else "uniform"
+    """``mesh.kind`` of the config."""
+    return config.mesh.kind
 
 
 def _element_size(config: Config) -> float:
-    return float(getattr(config.mesh, mesh_key(config).split(".", 1)[1]))
+    return config.h_interface  # the element size where the membrane is, on every kind of mesh
 
 
 def check_overrides(keys: Iterable[str], h_per_b: float | None) -> None:

@@ -1,0 +1,157 @@
+"""The adaptive interface mesh: exact transfer of P2 fields, held quantities across remeshes, the residual as the
+energy's gradient on triangles, and runs that remesh, resume and report their resolution."""
+
+from __future__ import annotations
+
+import ngsolve as ng
+import numpy as np
+import pytest
+from conftest import assert_gradient_matches_energy
+from helpers import linearization_check
+
+from electrovesicle.fem.interface_mesh import InterfaceMesh
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.fem.remesh import remesh
+from electrovesicle.fem.transfer import evaluate, nodal_p2
+from electrovesicle.io.checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint
+from electrovesicle.model.config_io import apply_overrides, load_preset
+from electrovesicle.observe.observables import observe
+from electrovesicle.simulation.driver import simulate
+from electrovesicle.stepping.stepper import BDFStepper, SolverState
+
+ADAPTIVE = ["mesh.kind=adaptive", "phase_field.b=1e-6", "mesh.h_interface=5e-7", "mesh.band=3", "time.dt0=1.0"]
+"""b = 1 um with b/2 triangles in a band of 3 b (about 4 k triangles on the Cell box): quick, not converged."""
+MOVING = [
+    *ADAPTIVE,
+    "initial.shape=prolate",
+    "initial.reduced_volume=0.9",
+    "time.t_end=1200",
+    "mesh.remesh_fraction=0.2",
+]
+"""A prolate start relaxing toward the sphere: its poles move by ~1 um, so the run remeshes."""
+
+
+def _problem(extra: list[str] | None = None) -> PhaseFieldProblem:
+    return PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), [*ADAPTIVE, *(extra or [])]))
+
+
+def _shifted(problem: PhaseFieldProblem, dz: float) -> PhaseFieldProblem:
+    layout = problem.layout
+    assert isinstance(layout, InterfaceMesh)
+    contour = layout.contour + np.array([0.0, dz])
+    moved = InterfaceMesh(layout.half_width, layout.half_height, layout.h_interface, layout.band, layout.h_far, contour)
+    return PhaseFieldProblem(problem.config, moved)
+
+
+def test_nodal_transfer_reproduces_quadratics_exactly():
+    """A P2 field is fixed by its vertex and midpoint values: a global quadratic moves between meshes unchanged."""
+    old = _problem()
+    new = _shifted(old, 0.3)
+    quadratic = 0.3 + 0.1 * ng.x - 0.05 * ng.y + 0.02 * ng.x * ng.y - 0.01 * ng.y * ng.y
+    source, target = ng.GridFunction(old.scalar_space), ng.GridFunction(new.scalar_space)
+    source.Set(quadratic)
+    target.Set(quadratic)
+    nodes = nodal_p2(new.scalar_space)
+    moved = nodes.dofs(evaluate([source], old.mesh, nodes.points))[0]
+    assert np.max(np.abs(moved - target.vec.FV().NumPy())) < 1e-11  # measured 2e-14
+    assert np.allclose(nodes.values(nodes.dofs(np.arange(len(moved), dtype=float))), np.arange(len(moved)))
+
+
+def test_ten_remeshes_hold_area_and_volume():
+    """Each remesh restores the volume and area functionals of every level exactly (round-off), while C moves by
+    the interpolation error only (far below time.rtol = 1e-3)."""
+    problem = _problem()
+    u = problem.initial_state()
+    area, volume = problem.functionals(u).area, problem.functionals(u).volume
+    vertices0 = np.array([v.point for v in problem.mesh.vertices])
+    C0 = problem.nodal_C(u).copy()
+    for k in range(10):
+        contour = observe(problem, u).contour / problem.scales.length + np.array([0.0, 0.05 * (k % 3 - 1)])
+        problem, (u,) = remesh(problem, [u], contour)
+        f = problem.functionals(u)
+        assert f.area == pytest.approx(area, rel=1e-12) and f.volume == pytest.approx(volume, rel=1e-12)
+    back = PhaseFieldProblem(problem.config)  # the first mesh again
+    np.testing.assert_array_equal(np.array([v.point for v in back.mesh.vertices]), vertices0)
+    nodes = nodal_p2(back.scalar_space)
+    problem.set_solution(u)
+    C = evaluate([problem.solution.components[0]], problem.mesh, nodes.points)[0][: back.mesh.nv]
+    assert np.max(np.abs(C - C0)) < 1e-2  # ten interpolations of C on b/2 elements: measured 3.9e-3
+
+
+def test_residual_is_the_energy_gradient_on_triangles():
+    """The triangle quadrature integrates the polynomial forms exactly: dF_h/dC equals the assembled C row."""
+    problem = _problem(["constraints.volume=free", "constraints.area=free"])
+    u0 = problem.initial_state()
+    n = problem.n_scalar
+    rng = np.random.default_rng(3)
+    free = np.array(problem.scalar_space.FreeDofs(), dtype=bool)
+    C0 = u0[:n] + 1e-2 * rng.standard_normal(n) * free
+    v = rng.standard_normal(n) * free
+
+    def energy(C):
+        return problem.functionals(problem.initial_state(C)).bending_energy / problem.scales.energy / (2 * np.pi)
+
+    assert_gradient_matches_energy(problem, problem.initial_state(C0), energy, C0, v)
+
+
+def test_linearization_on_triangles_matches_finite_differences():
+    problem = _problem(["field.E0=1e4", "membrane.e11=1e-10"])
+    u = problem.initial_state()
+    stepper = BDFStepper(problem, 2, 1e-9, 10, 0.8)
+    stepper._prepare(SolverState(0.0, u), 0.1)
+    rng = np.random.default_rng(4)
+    free = np.array(problem.space.FreeDofs(), dtype=bool)
+    u = u + 1e-3 * rng.standard_normal(problem.space.ndof) * free
+    assert linearization_check(problem, stepper.form, u, rng.standard_normal(problem.space.ndof) * free) < 2.5e-10
+
+
+class _Interrupt:
+    """Raises KeyboardInterrupt (as Ctrl-C does) at accepted step ``at``."""
+
+    def __init__(self, at: int) -> None:
+        self.at = at
+
+    def initialize(self, context):
+        pass
+
+    def handle(self, context, snapshot):
+        if context.stats.steps == self.at:
+            raise KeyboardInterrupt
+        return None
+
+    def finalize(self, context, result):
+        pass
+
+
+@pytest.fixture(scope="module")
+def moving_run():
+    return simulate(apply_overrides(load_preset("cell-case1"), MOVING))
+
+
+@pytest.mark.slow
+def test_a_moving_vesicle_remeshes_and_reports_its_resolution(moving_run):
+    summary, history = moving_run.summary, moving_run.history
+    assert moving_run.status == "reached t_end"
+    assert summary["remeshes"] >= 1 and summary["mesh_kind"] == "adaptive"
+    assert summary["elements"] == moving_run.problem.mesh.ne and summary["unknowns"] == moving_run.problem.space.ndof
+    assert summary["h_interface_m"] == 5e-7
+    assert sum(row["remeshed"] for row in history) == summary["remeshes"]
+    assert "contour encloses" in summary["resolution_warning"]  # b = 1 um: the diffuse volume exceeds the contour
+    volumes = np.array([row["volume_functional_m3"] for row in history])
+    areas = np.array([row["area_functional_m2"] for row in history])
+    # the constraint rows hold to the Newton tolerance across remeshes: measured 3.2e-14 (volume), 1.5e-5 (area)
+    assert np.max(np.abs(volumes / volumes[0] - 1)) < 1e-12 and np.max(np.abs(areas / areas[0] - 1)) < 5e-5
+
+
+@pytest.mark.slow
+def test_an_interrupted_adaptive_run_resumes_to_the_same_result(tmp_path, moving_run):
+    """The checkpoint holds the contour its mesh was built around; netgen rebuilds the same mesh from it."""
+    config = apply_overrides(load_preset("cell-case1"), [*MOVING, "output.checkpoint_every=1"])
+    steps = moving_run.stats.steps
+    first_remesh = next(i for i, row in enumerate(moving_run.history) if row["remeshed"])
+    simulate(config, [Checkpointer(tmp_path, 1), _Interrupt(first_remesh + 2)])
+    checkpoint = load_checkpoint(tmp_path / CHECKPOINT_FILE)
+    assert checkpoint.mesh_contour is not None and checkpoint.stats.remeshes >= 1
+    resumed = simulate(config, [Checkpointer(tmp_path, 1)], resume=checkpoint)
+    assert resumed.stats.steps == steps and resumed.stats.remeshes == moving_run.stats.remeshes
+    assert resumed.summary["bending_energy_J"] == pytest.approx(moving_run.summary["bending_energy_J"], rel=1e-12)
