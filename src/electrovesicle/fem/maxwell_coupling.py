@@ -26,9 +26,9 @@ from netgen.meshing import NgException
 from ..model.parameters import Config
 from ..model.scaling import Dimensionless, Scales
 from .geometry import extract_contour
+from .interface_mesh import InterfaceMesh
 from .maxwell_potential import LeakyMedia, MaxwellPotentialSolver
 from .maxwell_stress import InterfaceTraction, interface_traction
-from .interface_mesh import InterfaceMesh
 from .mesh import BoxMesh
 
 __all__ = ["Discretization", "FacesOutsideMeshError", "MaxwellCoupling", "extend_along_normals", "interface_weight"]
