@@ -28,7 +28,7 @@ def child(h: float, overrides: list[str]) -> None:
     import electrovesicle as ev
     from electrovesicle.model.config_io import apply_overrides
 
-    config = apply_overrides(ev.load_preset("cell-case1"), [*overrides, f"mesh.h={h!r}"])
+    config = apply_overrides(ev.load_preset("cell-case1"), [*overrides, "mesh.kind=uniform", f"mesh.h={h!r}"])
     cpu_before = time.process_time()
     result = ev.run(config)
     s = result.stats

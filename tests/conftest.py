@@ -11,7 +11,7 @@ matplotlib.use("Agg")
 from electrovesicle import load_preset  # noqa: E402
 from electrovesicle.model.config_io import apply_overrides  # noqa: E402
 
-COARSE = ["mesh.h=1.5e-6", "phase_field.b=7.5e-7"]
+COARSE = ["mesh.kind=uniform", "mesh.h=1.5e-6", "phase_field.b=7.5e-7"]
 """20 x 40 Q2 elements on the Cell box, b = 0.75 um."""
 FIELD_OBSERVABLES = (
     "bending_energy_J",
@@ -22,7 +22,14 @@ FIELD_OBSERVABLES = (
     "aspect_ratio",
 )
 """Summary keys two discretizations of the same field run must agree on."""
-TINY = ["mesh.h=2.0e-6", "phase_field.b=1.0e-6", "time.dt0=1.0", "time.t_end=20.0", "output.every=2"]
+TINY = [
+    "mesh.kind=uniform",
+    "mesh.h=2.0e-6",
+    "phase_field.b=1.0e-6",
+    "time.dt0=1.0",
+    "time.t_end=20.0",
+    "output.every=2",
+]
 """15 x 30 elements and 20 s of simulated time: for end-to-end runs."""
 WEAK_FIELD = [
     "membrane.c0=0",

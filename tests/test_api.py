@@ -12,6 +12,7 @@ import electrovesicle as ev
 from electrovesicle.model.config_io import apply_overrides
 
 COARSE = {
+    "mesh.kind": "uniform",
     "mesh.h": 2.0e-6,
     "phase_field.b": 1.0e-6,
     "time.dt0": 1.0,
@@ -22,11 +23,16 @@ COARSE = {
 
 
 def test_load_preset_with_dotted_overrides_is_what_set_gives():
-    config = ev.load_preset("cell-case2", {"field.E0": 3e4, "mesh.h": 1.0e-6})
+    config = ev.load_preset("cell-case2", {"field.E0": 3e4, "mesh.kind": "uniform", "mesh.h": 1.0e-6})
     assert config.field.E0 == 3e4 and config.mesh.h == 1.0e-6
-    assert config == apply_overrides(ev.load_preset("cell-case2"), ["field.E0=3e4", "mesh.h=1.0e-6"])
-    assert ev.load_config("cell-case2", {"field.E0": 3e4, "mesh.h": 1.0e-6}) == config
-    assert ev.with_overrides(ev.load_preset("cell-case2"), {"field.E0": 3e4, "mesh.h": 1.0e-6}) == config
+    assert config == apply_overrides(
+        ev.load_preset("cell-case2"), ["field.E0=3e4", "mesh.kind=uniform", "mesh.h=1.0e-6"]
+    )
+    assert ev.load_config("cell-case2", {"field.E0": 3e4, "mesh.kind": "uniform", "mesh.h": 1.0e-6}) == config
+    assert (
+        ev.with_overrides(ev.load_preset("cell-case2"), {"field.E0": 3e4, "mesh.kind": "uniform", "mesh.h": 1.0e-6})
+        == config
+    )
     assert ev.load_preset("cell-case2", {}) == ev.load_preset("cell-case2")
 
 

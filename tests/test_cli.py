@@ -95,14 +95,26 @@ def test_presets_and_config_commands(capsys):
     listed = capsys.readouterr().out
     for name in ("cell", "vesicle", "cell-case1", "cell-case2", "cell-case3"):
         assert name in listed
-    assert main(["config", "vesicle", "--set", "mesh.h=1e-6"]) == 0
+    assert main(["config", "vesicle", "--set", "mesh.kind=uniform", "--set", "mesh.h=1e-6"]) == 0
     text = capsys.readouterr().out
     assert "R0 = 1.76e-05" in text and "h = 1e-06" in text
 
 
 def test_bad_input_exits_2_without_traceback(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "electrovesicle", "run", "cell", "--set", "mesh.h=-1", "--out", str(tmp_path / "x")],
+        [
+            sys.executable,
+            "-m",
+            "electrovesicle",
+            "run",
+            "cell",
+            "--set",
+            "mesh.kind=uniform",
+            "--set",
+            "mesh.h=-1",
+            "--out",
+            str(tmp_path / "x"),
+        ],
         capture_output=True,
         text=True,
     )

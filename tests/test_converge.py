@@ -104,7 +104,7 @@ def test_constant_values_missing_values_and_bad_arguments():
 def test_widths_are_sorted_and_the_mesh_follows_b():
     assert parse_widths("5e-7,1e-6,7.5e-7") == (1e-6, 7.5e-7, 5e-7)
     assert parse_widths(np.array([5e-7, 1e-6])) == (1e-6, 5e-7)
-    base = ev.load_preset("cell-case1")  # b = 0.5 um, h = 0.75 um
+    base = ev.load_preset("cell-case1", {"mesh.kind": "uniform"})  # b = 0.5 um, h = 0.75 um
     plan = plan_widths(base, [5e-7, 1e-6], h_per_b=2.0, title="cell-case1")
     assert list(plan.configs) == ["b_1e-06", "b_5e-07"] and plan.mesh_kind == "uniform"
     assert [(c.phase_field.b, c.mesh.h) for c in plan.configs.values()] == [(1e-6, 5e-7), (5e-7, 2.5e-7)]
@@ -113,11 +113,13 @@ def test_widths_are_sorted_and_the_mesh_follows_b():
     assert [c.mesh.h for c in implied.configs.values()] == pytest.approx([1.5e-6, 7.5e-7])
     graded = ev.with_overrides(base, {"mesh.kind": "graded", "mesh.h_far": 2e-6, "mesh.core": 1.5e-5})
     assert mesh_kind(graded) == "graded" and mesh_key(graded) == "mesh.h"
-    adaptive = ev.with_overrides(base, {"mesh.kind": "adaptive"})
+    adaptive = ev.load_preset("cell-case1")  # h_interface = auto: b / 4
     assert mesh_key(adaptive) == "mesh.h_interface" and mesh_kind(adaptive) == "adaptive"
+    follows = plan_widths(adaptive, [1e-6, 5e-7])
+    assert [c.h_interface for c in follows.configs.values()] == pytest.approx([2.5e-7, 1.25e-7])
 
 
-RUN = ["--h-per-b", "1", "--set", "time.t_end=2", "--set", "time.dt0=1.0", "--no-progress"]
+RUN = ["--h-per-b", "1", "--set", "mesh.kind=uniform", "--set", "time.t_end=2", "--set", "time.dt0=1.0", "--no-progress"]
 WIDTHS = "2e-6,1.5e-6"
 COLUMNS = ["key", "b=2e-06", "b=1.5e-06", "extrapolated", "order", "note"]
 
@@ -178,14 +180,14 @@ def test_resume_keeps_done_widths_and_the_api_reads_them(study, tmp_path):
     assert main(["converge", "cell-case1", "--b", WIDTHS, *RUN, "--out", str(study), "--resume"]) == 0
     assert (study / "b_2e-06" / "summary.json").stat().st_mtime_ns == stamp
     assert (study / "convergence.csv").read_text() == before
-    overrides = {"time.t_end": 2.0, "time.dt0": 1.0}
+    overrides = {"mesh.kind": "uniform", "time.t_end": 2.0, "time.dt0": 1.0}
     result = ev.converge("cell-case1", [2e-6, 1.5e-6], study, h_per_b=1, overrides=overrides, resume=True)
     assert result.failed == () and result.skipped == (2e-6, 1.5e-6)
     assert result.table.row("bending_energy_J").values == tuple(
         result.summaries[b]["bending_energy_J"] for b in (2e-6, 1.5e-6)
     )
     with pytest.raises(ev.ConfigError, match=r"differs from convergence.json in .*time.t_end \(2.0 -> 3.0\)"):
-        ev.converge("cell-case1", [2e-6, 1.5e-6], study, h_per_b=1, overrides={"time.t_end": 3.0}, resume=True)
+        ev.converge("cell-case1", [2e-6, 1.5e-6], study, h_per_b=1, overrides={"mesh.kind": "uniform", "time.t_end": 3.0}, resume=True)
 
 
 def test_a_failed_width_leaves_its_column_blank_and_exits_3(study, tmp_path, monkeypatch):
@@ -215,10 +217,13 @@ BAD = [
     (["--b", "1e-6,1e-6"], "appears twice"),
     (["--b", "1e-6,abc"], "expected widths in m"),
     (["--b", "3e-6,1e-6"], "--b 3e-06: phase_field.b = 3e-06 m must be at most 0.2 * geometry.R0"),
-    (["--b", "1e-6,5e-7", "--h-per-b", "0.4"], "mesh.h = 2.5e-06 m must be at most 2 * phase_field.b"),
+    (["--b", "1e-6,5e-7", "--h-per-b", "0.4"], "mesh.h_interface = 2.5e-06 m must be at most 2 * phase_field.b"),
     (["--b", "1e-6,5e-7", "--h-per-b", "0"], "--h-per-b 0.0: out of range; allowed (0, inf)"),
     (["--b", "1e-6,5e-7", "--set", "phase_field.b=1e-6"], "--set phase_field.b: the widths come from --b"),
-    (["--b", "1e-6,5e-7", "--h-per-b", "1", "--set", "mesh.h=1e-6"], "--set mesh.h: with --h-per-b"),
+    (
+        ["--b", "1e-6,5e-7", "--h-per-b", "1", "--set", "mesh.kind=uniform", "--set", "mesh.h=1e-6"],
+        "--set mesh.h: with --h-per-b",
+    ),
     (["--b", "1e-6,5e-7", "--order", "9"], "--order 9.0: out of range; allowed (0.3, 6)"),
     (["--b", "1e-6,5e-7", "--workers", "0"], "--workers 0: must be at least 1"),
     (["--b", "1e-6,5e-7", "--resume"], "no convergence.json there"),

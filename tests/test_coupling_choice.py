@@ -16,7 +16,7 @@ from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
-COARSE = ["mesh.h=2.0e-6", "phase_field.b=1.0e-6", "time.dt0=1.0", "time.dt_min=1e-3"]
+COARSE = ["mesh.kind=uniform", "mesh.h=2.0e-6", "phase_field.b=1.0e-6", "time.dt0=1.0", "time.dt_min=1e-3"]
 COMPARED = FIELD_OBSERVABLES
 
 

@@ -12,7 +12,7 @@ from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
-COARSE_FIELD = ["mesh.h=2.0e-6", "phase_field.b=1.0e-6"]
+COARSE_FIELD = ["mesh.kind=uniform", "mesh.h=2.0e-6", "phase_field.b=1.0e-6"]
 
 
 def _problem(case: str, extra=()):
@@ -112,7 +112,7 @@ def test_flexoelectric_energy_of_the_symmetric_sphere_vanishes():
     The former beta_3-in-P form gave -31.9 eV here. Measured 6.6e-13 eV = 8.4e-15 F_bm (round-off, 2026-12-15);
     threshold 1e-13 F_bm (was 1e-9), loose at round-off level because it depends on the linear solver.
     """
-    problem = PhaseFieldProblem(load_preset("cell-case3"))
+    problem = PhaseFieldProblem(load_preset("cell-case3", {"mesh.kind": "uniform"}))
     f = problem.functionals(problem.initial_state())
     assert abs(f.flexoelectric_energy) < 1e-13 * f.bending_energy
     assert f.membrane_dielectric_energy < 0

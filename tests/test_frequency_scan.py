@@ -63,7 +63,7 @@ def test_tiny_scan_writes_csv_and_figure(tmp_path):
 def _static_scan(tmp_path, name, frequencies, h, extra=()):
     out = tmp_path / name
     args = ["frequency-scan", "cell-case1", "--f", frequencies, "--log", "--E0", "800", "--method", "static"]
-    for override in [f"mesh.h={h}", f"phase_field.b={h}", *WEAK_FIELD, *extra]:
+    for override in ["mesh.kind=uniform", f"mesh.h={h}", f"phase_field.b={h}", *WEAK_FIELD, *extra]:
         args += ["--set", override]
     assert main([*args, "--out", str(out)]) == 0
     with open(out / "frequency_scan.csv") as handle:
@@ -77,7 +77,9 @@ def _field_free_aspect(h):
     from electrovesicle.observe.observables import observe
     from electrovesicle.stepping.equilibrium import solve_equilibrium
 
-    config = apply_overrides(load_preset("cell-case1"), [f"mesh.h={h}", f"phase_field.b={h}", *WEAK_FIELD])
+    config = apply_overrides(
+        load_preset("cell-case1"), ["mesh.kind=uniform", f"mesh.h={h}", f"phase_field.b={h}", *WEAK_FIELD]
+    )
     problem = PhaseFieldProblem(config)
     eq = solve_equilibrium(problem, problem.initial_state())
     assert eq.converged

@@ -49,6 +49,7 @@ def test_maxwell_mode_has_no_potential_unknown_and_a_nonzero_traction():
 
 
 WEAK = [
+    "mesh.kind=uniform",
     "mesh.h=7.5e-7",  # h = b: the COARSE mesh (h = 2b) has an oblate field-free equilibrium (aspect 0.936)
     "phase_field.b=7.5e-7",
     "membrane.c0=0",
@@ -104,7 +105,7 @@ def test_direct_equilibrium_is_a_fixed_point_of_the_flow():
     from electrovesicle.stepping.equilibrium import solve_equilibrium
     from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
-    config = apply_overrides(load_preset("cell-case1"), [*TINY, *WEAK[2:], "field.E0=500"])
+    config = apply_overrides(load_preset("cell-case1"), [*TINY, *WEAK[3:], "field.E0=500"])
     problem = PhaseFieldProblem(config)
     u0 = problem.initial_state()
     eq = solve_equilibrium(problem, u0)
@@ -140,7 +141,15 @@ def test_traction_faces_outside_the_box_fail_the_run_with_the_reason():
     box = ["geometry.W=2.4e-5", "geometry.L=2.4e-5"]  # R0 + 4b = W/2: the outer faces at 6b are outside
     config = apply_overrides(
         load_preset("cell-case2"),
-        ["mesh.h=1e-6", "phase_field.b=5e-7", "field.model=maxwell", *box, "time.dt0=1", "time.t_end=5"],
+        [
+            "mesh.kind=uniform",
+            "mesh.h=1e-6",
+            "phase_field.b=5e-7",
+            "field.model=maxwell",
+            *box,
+            "time.dt0=1",
+            "time.t_end=5",
+        ],
     )
     result = simulate(config)
     assert result.status.startswith("failed: maxwell traction") and "box boundary" in result.status

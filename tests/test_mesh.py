@@ -88,7 +88,14 @@ def test_graded_mesh_gives_the_uniform_mesh_equilibrium():
     Measured: energies, aspect and transmembrane voltage agree to 1.0e-4 (2026-12-15: largest 1.03e-4, F_de;
     threshold 3e-4, was 1e-3), the multipliers to 2.6e-3 (dp) and 4.7e-3 (gamma), which respond to the small volume
     difference (validation.md §14)."""
-    base = ["mesh.h=2e-6", "phase_field.b=1e-6", "time.dt0=1.0", "time.dt_min=1e-3", "field.E0=3e4"]
+    base = [
+        "mesh.kind=uniform",
+        "mesh.h=2e-6",
+        "phase_field.b=1e-6",
+        "time.dt0=1.0",
+        "time.dt_min=1e-3",
+        "field.E0=3e4",
+    ]
     uniform = run(apply_overrides(load_preset("cell-case2"), base)).summary
     graded = run(
         apply_overrides(load_preset("cell-case2"), [*base, "mesh.kind=graded", "mesh.h_far=6e-6", "mesh.core=14e-6"])

@@ -16,7 +16,10 @@ MESHES = {"coarse": 1.0e-6, "default": 0.75e-6, "fine": 0.5e-6}
 
 @pytest.fixture(scope="module")
 def case1_runs():
-    return {name: run(apply_overrides(load_preset("cell-case1"), [f"mesh.h={h}"])) for name, h in MESHES.items()}
+    return {
+        name: run(apply_overrides(load_preset("cell-case1"), ["mesh.kind=uniform", f"mesh.h={h}"]))
+        for name, h in MESHES.items()
+    }
 
 
 def test_all_meshes_reach_equilibrium(case1_runs):

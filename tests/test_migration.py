@@ -143,7 +143,14 @@ def test_a_weak_field_flexoelectric_vesicle_ends_in_steady_downward_migration():
 
     config = apply_overrides(
         load_preset("cell-case3"),
-        ["mesh.h=1.5e-6", "phase_field.b=7.5e-7", "field.E0=4e3", "time.dt0=1.0", "time.dt_min=1e-3"],
+        [
+            "mesh.kind=uniform",
+            "mesh.h=1.5e-6",
+            "phase_field.b=7.5e-7",
+            "field.E0=4e3",
+            "time.dt0=1.0",
+            "time.dt_min=1e-3",
+        ],
     )
     result = run(config)
     assert result.status.startswith("steady migration at -"), result.status

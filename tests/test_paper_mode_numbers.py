@@ -37,7 +37,9 @@ def weak_field_aspects(h):
     """Aspect ratios of the direct equilibria at E0 = 0 and, in DC at 800 V/m, sigma_i < sigma_o and swapped."""
     aspects = []
     for extra in ([], ["field.E0=800"], ["field.E0=800", *SWAPPED]):
-        config = apply_overrides(load_preset("cell-case1"), [f"mesh.h={h}", f"phase_field.b={h}", *WEAK_FIELD, *extra])
+        config = apply_overrides(
+            load_preset("cell-case1"), ["mesh.kind=uniform", f"mesh.h={h}", f"phase_field.b={h}", *WEAK_FIELD, *extra]
+        )
         problem = PhaseFieldProblem(config)
         eq = solve_equilibrium(problem, problem.initial_state())
         assert eq.converged
@@ -70,7 +72,7 @@ def test_initial_case2_field_energies_on_the_paper_mesh_and_their_non_convergenc
     uniform = initial_case2([])
     assert uniform[0] == pytest.approx(-14.072982, rel=1e-5)
     assert uniform[1] == pytest.approx(-72422.071, rel=1e-5)
-    graded = {h: initial_case2([f"mesh.h={h}", *GRADED]) for h in (7.5e-7, 5e-7)}
+    graded = {h: initial_case2(["mesh.kind=uniform", f"mesh.h={h}", *GRADED]) for h in (7.5e-7, 5e-7)}
     assert graded[7.5e-7][0] == pytest.approx(uniform[0], rel=5e-6)  # measured 1.0e-6
     assert graded[5e-7][0] == pytest.approx(-21.145336, rel=1e-5)
     assert graded[5e-7][1] == pytest.approx(-91683.018, rel=1e-5)

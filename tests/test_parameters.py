@@ -31,7 +31,9 @@ def test_table1_values():
 
 
 def test_override_parses_toml_values():
-    config = apply_overrides(load_preset("cell"), ["mesh.h=1e-6", "constraints.volume=fixed", "time.order=1"])
+    config = apply_overrides(
+        load_preset("cell"), ["mesh.kind=uniform", "mesh.h=1e-6", "constraints.volume=fixed", "time.order=1"]
+    )
     assert config.mesh.h == 1e-6 and config.constraints.volume == "fixed" and config.time.order == 1
 
 
@@ -44,12 +46,13 @@ def test_override_parses_toml_values():
         ("membrane.k=nan", ["membrane.k", "finite"]),
         ("geometry.R0=3e-5", ["geometry.R0", "box"]),
         ("time.order=3", ["time.order", "[1, 2]"]),
-        ("mesh.h_far=5e-7", ["mesh.h_far", "mesh.kind"]),
-        ("mesh.h_far=3e-6", ["mesh.h_far", "'graded'"]),
-        ("mesh.core=1.4e-5", ["mesh.core", "mesh.kind"]),
+        ("mesh.h_far=1e-7", ["mesh.h_far", "[mesh.h_interface, min(W, L)/4]"]),
+        ("mesh.core=1.4e-5", ["mesh.core", "mesh.kind = 'graded'"]),
+        ("mesh.kind=graded", ["mesh.h_far", "[mesh.h, min(W, L)/4]"]),
+        ("mesh.band=0.5", ["mesh.band", "[1, 20]"]),
         # the cross-field rules: the interface spans about one element, fits the vesicle, and the paper's
         # growth threshold lies below the rejection threshold
-        ("mesh.h=1.01e-6", ["mesh.h", "2 * phase_field.b"]),
+        ("mesh.h_interface=1.01e-6", ["mesh.h_interface", "2 * phase_field.b"]),
         ("phase_field.b=2.01e-6", ["phase_field.b", "0.2 * geometry.R0"]),
         ("time.grow_below=1.01e-3", ["time.grow_below", "time.rtol"]),
     ],
@@ -117,7 +120,11 @@ def test_readme_reference_is_current():
 
 @pytest.mark.parametrize(
     "overrides",
-    [["mesh.h=1.0e-6"], ["phase_field.b=2.0e-6", "mesh.h=2.0e-6"], ["time.grow_below=1.0e-3"]],
+    [
+        ["mesh.kind=uniform", "mesh.h=1.0e-6"],
+        ["phase_field.b=2.0e-6", "mesh.kind=uniform", "mesh.h=2.0e-6"],
+        ["time.grow_below=1.0e-3"],
+    ],
 )
 def test_cross_field_rules_accept_their_limits(overrides):
     """h = 2 b, b = 0.2 R0 and grow_below = rtol are allowed: the rules reject only beyond them."""

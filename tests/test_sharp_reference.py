@@ -136,7 +136,7 @@ def test_a_sphere_has_no_flexoelectric_energy_wherever_it_sits():
 def test_energies_scale_as_the_derivation_says():
     """Halving b quadruples F_dm and doubles the layer part of F_de (the TMV is Schwan's for both: G_eff R/sigma
     ~ 1e-5); the diffuse F_dm is (3/8)(d0/b)^2 K/J^2 of the paper's thin-membrane eq (5)."""
-    half = apply_overrides(CASE2, ["phase_field.b=2.5e-7", "mesh.h=5e-7"])
+    half = apply_overrides(CASE2, ["phase_field.b=2.5e-7", "mesh.kind=uniform", "mesh.h=5e-7"])
     e, h = (sharp_field_energies(c, "sphere", membrane_edge=1e-6) for c in (CASE2, half))
     assert h["membrane_dielectric"] == pytest.approx(4.0 * e["membrane_dielectric"], rel=1e-4)
     assert h["electrolyte_dielectric_layer"] == pytest.approx(2.0 * e["electrolyte_dielectric_layer"], rel=1e-4)
@@ -157,7 +157,7 @@ def test_diffuse_energies_tend_to_the_sharp_ones():
     ratios = {}
     for b in (5e-7, 3.5e-7):
         config = apply_overrides(
-            CASE2, [f"phase_field.b={b}", f"mesh.h={b / 4}", "mesh.h_far=3e-6", "mesh.core=1.2e-5"]
+            CASE2, [f"phase_field.b={b}", "mesh.kind=graded", f"mesh.h={b / 4}", "mesh.h_far=3e-6", "mesh.core=1.2e-5"]
         )
         problem = PhaseFieldProblem(config)
         u = problem.initial_state()

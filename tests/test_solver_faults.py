@@ -21,7 +21,7 @@ from electrovesicle.stepping.controller import initial_step
 from electrovesicle.stepping.linear_solver import JacobianCache, RefreshPolicy, SingularMatrixError, available_solvers
 from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
-COARSE = ["mesh.h=2.0e-6", "phase_field.b=1.0e-6"]
+COARSE = ["mesh.kind=uniform", "mesh.h=2.0e-6", "phase_field.b=1.0e-6"]
 
 
 class _MatrixForm:

@@ -18,7 +18,7 @@ B_OVER_R = 0.05
 
 
 def sphere_state(h: float, c0: float):
-    config = apply_overrides(load_preset("cell-case1"), [f"mesh.h={h}", f"membrane.c0={c0}"])
+    config = apply_overrides(load_preset("cell-case1"), ["mesh.kind=uniform", f"mesh.h={h}", f"membrane.c0={c0}"])
     problem = PhaseFieldProblem(config)
     u = problem.initial_state()
     return problem, u

@@ -29,10 +29,19 @@ def _toml(value):
     return json.dumps(value)  # numbers, strings and lists of them read the same in TOML
 
 
+def _is_toml(text):
+    """Whether a --set value is already TOML (a number, a quoted string, a list or a boolean)."""
+    try:
+        float(text)
+    except ValueError:
+        return text.startswith(('"', "'", "[")) or text in ("true", "false")
+    return True
+
+
 def write_spec(path, grid, sets=FIELD_TINY, base="cell-case2", extra=""):
     lines = [f"base = {_toml(base)}", 'mode = "run"', extra, "[set]"]
     fixed = dict(item.split("=", 1) for item in sets)  # later items win, as with repeated --set
-    lines += [f'"{key}" = {value}' for key, value in fixed.items()]
+    lines += [f'"{key}" = {value if _is_toml(value) else _toml(value)}' for key, value in fixed.items()]
     lines += ["[grid]", *[f'"{key}" = {_toml(values)}' for key, values in grid.items()]]
     path.write_text("\n".join(lines) + "\n")
     return path

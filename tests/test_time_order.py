@@ -15,6 +15,7 @@ SMALL = [
     "geometry.R0=5e-6",
     "geometry.W=2.4e-5",
     "geometry.L=2.4e-5",
+    "mesh.kind=uniform",
     "mesh.h=1.0e-6",
     "phase_field.b=0.6e-6",
     "membrane.c0=0.0",

@@ -23,8 +23,8 @@ from electrovesicle.simulation.driver import STEADY_REASONS
 from electrovesicle.simulation.run import run
 
 COARSE_MESH = {
-    "cell": ["mesh.h=2.0e-6", "phase_field.b=1.0e-6"],
-    "vesicle": ["mesh.h=4.0e-6", "phase_field.b=2.0e-6"],
+    "cell": ["mesh.kind=uniform", "mesh.h=2.0e-6", "phase_field.b=1.0e-6"],
+    "vesicle": ["mesh.kind=uniform", "mesh.h=4.0e-6", "phase_field.b=2.0e-6"],
 }
 """15 x 30 elements on the Cell box, 20 x 40 on the Vesicle box (the ``--quick`` meshes)."""
 E0_RANGE = {

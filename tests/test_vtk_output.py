@@ -16,7 +16,7 @@ from electrovesicle.observe.observables import observe
 from electrovesicle.observe.records import Context, RunStats
 from electrovesicle.stepping.stepper import SolverState
 
-COARSE_FIELD = ["mesh.h=2e-6", "phase_field.b=1e-6"]
+COARSE_FIELD = ["mesh.kind=uniform", "mesh.h=2e-6", "phase_field.b=1e-6"]
 """15 x 30 Q2 elements on the Cell box."""
 
 
@@ -73,7 +73,9 @@ def test_mesh_change_starts_new_files_in_the_same_series(tmp_path):
     folder.handle(context, observe(first, u))
     old = {p.name: p.stat().st_mtime_ns for p in (tmp_path / "fields" / "vtu").iterdir()}
 
-    second = PhaseFieldProblem(apply_overrides(cfg, ["mesh.h=1.5e-6"]))  # another mesh, as after a remesh
+    second = PhaseFieldProblem(
+        apply_overrides(cfg, ["mesh.kind=uniform", "mesh.h=1.5e-6"])
+    )  # another mesh, as after a remesh
     v = second.initial_state()
     context.problem, context.state = second, SolverState(1.0, v)
     for step, t in ((2, 1.0), (3, 1.5)):

@@ -131,7 +131,21 @@ def load_config(spec: str | Path, overrides: Mapping[str, Any] | None = None) ->
         raise ConfigError(f"{path}: not valid TOML ({err})") from None
     base_name = data.pop("preset", None)
     base = load_preset(base_name) if base_name else Config()
+    _infer_box_mesh(data)
     return config_from_dict(data, base=base, source=str(path))
+
+
+BOX_MESH_KEYS = ("h", "h_far", "core")
+"""The keys of the box meshes: a file's [mesh] table with them and no ``kind`` describes one."""
+
+
+def _infer_box_mesh(data: dict[str, Any]) -> None:
+    """A [mesh] table that sets h, h_far or core but no ``kind`` (every file before 0.9, when the adaptive mesh
+    became the default) means the box mesh it always meant: graded if h_far > 0, else uniform."""
+    mesh = data.get("mesh")
+    if isinstance(mesh, dict) and "kind" not in mesh and any(key in mesh for key in BOX_MESH_KEYS):
+        far = mesh.get("h_far", 0.0)
+        mesh["kind"] = "graded" if isinstance(far, int | float) and far > 0 else "uniform"
 
 
 def _toml_value(value: Any) -> str:

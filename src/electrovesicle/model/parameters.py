@@ -133,7 +133,7 @@ class MeshSpec(Section):
 
     SECTION = "mesh"
     kind: str = param(
-        "uniform",
+        "adaptive",
         "-",
         "uniform: Q2 rectangles of edge h over the box (the paper's mesh); graded: edge h on a core around the "
         "vesicle, growing to h_far; adaptive: P2 triangles of h_interface in a band around the C = 0 contour, "
@@ -161,7 +161,7 @@ class MeshSpec(Section):
         auto=True,
     )
     band: float = param(
-        4.0,
+        3.0,
         "b",
         "adaptive mesh: half-width of the fine band around the C = 0 contour, in units of phase_field.b",
         lo=1.0,

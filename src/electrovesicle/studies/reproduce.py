@@ -27,7 +27,7 @@ from ..model.presets import PRESETS
 from ..simulation.run import run
 from .comparison import ramp_table, run_table
 from .ramp import NOT_RUN, run_ramp
-from .targets import QUICK_MESH_STUDY, QUICK_OVERRIDES, TARGETS, Target
+from .targets import PAPER_MESH, QUICK_MESH_STUDY, QUICK_OVERRIDES, TARGETS, Target
 
 __all__ = ["TargetResult", "reproduce", "target_names"]
 
@@ -54,7 +54,8 @@ def _config(
     extra = [*QUICK_OVERRIDES, *target.quick_overrides] if quick else []
     if quick_mesh is not None:
         extra.append(quick_mesh)
-    return apply_overrides(PRESETS[target.preset], [*target.overrides, *overrides, *extra, f"field.model={model}"])
+    paper = [*PAPER_MESH, *target.overrides, *overrides, *extra, f"field.model={model}"]
+    return apply_overrides(PRESETS[target.preset], paper)
 
 
 def _slug(label: str) -> str:

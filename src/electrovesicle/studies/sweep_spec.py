@@ -5,6 +5,7 @@ A spec is a TOML file::
     base = "cell-case2"               # a preset, or a config file (path relative to the spec)
     mode = "run"                      # or "ramp", then [ramp] E0 = "0:70e3:10e3"
     [set]
+    "mesh.kind" = "uniform"
     "mesh.h" = 1.5e-6
     [grid]
     "field.E0" = [1.0e4, 3.0e4]

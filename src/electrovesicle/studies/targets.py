@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["EV", "PaperScalar", "QUICK_MESH_STUDY", "QUICK_OVERRIDES", "TARGETS", "Target", "Variant"]
+__all__ = ["EV", "PAPER_MESH", "PaperScalar", "QUICK_MESH_STUDY", "QUICK_OVERRIDES", "TARGETS", "Target", "Variant"]
 
 EV = 1.602176634e-19
 QUICK_OVERRIDES = (
@@ -21,6 +21,8 @@ QUICK_OVERRIDES = (
     "output.every=5",
 )
 """``--quick``: 15 x 30 elements and 20 s of flow per run, so CI runs every target end to end."""
+PAPER_MESH = ("mesh.kind=uniform",)
+"""Every target starts from the paper's setup: its uniform mesh of Q2 rectangles (a target may grade it)."""
 FIELD_STEPPING = ("time.dt0=1.0", "time.dt_min=1.0e-3")
 """Field targets start each run with 1 s steps and may go down to 1 ms, the stepping their committed results in
 docs/reproduction/ were computed with (the field transients, flexoelectric above all, are faster than the paper's
