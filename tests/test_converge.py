@@ -119,7 +119,17 @@ def test_widths_are_sorted_and_the_mesh_follows_b():
     assert [c.h_interface for c in follows.configs.values()] == pytest.approx([2.5e-7, 1.25e-7])
 
 
-RUN = ["--h-per-b", "1", "--set", "mesh.kind=uniform", "--set", "time.t_end=2", "--set", "time.dt0=1.0", "--no-progress"]
+RUN = [
+    "--h-per-b",
+    "1",
+    "--set",
+    "mesh.kind=uniform",
+    "--set",
+    "time.t_end=2",
+    "--set",
+    "time.dt0=1.0",
+    "--no-progress",
+]
 WIDTHS = "2e-6,1.5e-6"
 COLUMNS = ["key", "b=2e-06", "b=1.5e-06", "extrapolated", "order", "note"]
 
@@ -187,7 +197,14 @@ def test_resume_keeps_done_widths_and_the_api_reads_them(study, tmp_path):
         result.summaries[b]["bending_energy_J"] for b in (2e-6, 1.5e-6)
     )
     with pytest.raises(ev.ConfigError, match=r"differs from convergence.json in .*time.t_end \(2.0 -> 3.0\)"):
-        ev.converge("cell-case1", [2e-6, 1.5e-6], study, h_per_b=1, overrides={"mesh.kind": "uniform", "time.t_end": 3.0}, resume=True)
+        ev.converge(
+            "cell-case1",
+            [2e-6, 1.5e-6],
+            study,
+            h_per_b=1,
+            overrides={"mesh.kind": "uniform", "time.t_end": 3.0},
+            resume=True,
+        )
 
 
 def test_a_failed_width_leaves_its_column_blank_and_exits_3(study, tmp_path, monkeypatch):

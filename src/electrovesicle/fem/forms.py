@@ -17,6 +17,7 @@ __all__ = [
     "bending_energy_density",
     "bending_reaction",
     "gamma3",
+    "multiplier_columns",
     "p_equation",
     "phase_equation",
     "volume_density",
@@ -94,3 +95,11 @@ def phase_equation(
     reaction = bending_reaction(C, P, b, c0) - 0.5 * osmotic_pressure
     flux = 3.0 * SQRT2 / 2.0 * b * surface_tension * grad_C
     return dC_dt * v - grad_P * grad_v + reaction * v + flux * grad_v
+
+
+def multiplier_columns(grad_C: CF, v: CF, grad_v: CF, b: float) -> tuple[CF, CF]:
+    """Derivatives of :func:`phase_equation` with respect to dp and gamma (it is affine in both, eq 33).
+
+    (-v / 2, (3 sqrt2 / 2) b grad C . grad v): the Newton matrix's multiplier columns (fem/bordered.py).
+    """
+    return -0.5 * v, 3.0 * SQRT2 / 2.0 * b * (grad_C * grad_v)

@@ -11,6 +11,8 @@ BDF coefficient ``rate`` (a Parameter) and the history GridFunction before each 
 
 from __future__ import annotations
 
+from typing import Any
+
 import ngsolve as ng
 import numpy as np
 
@@ -25,6 +27,8 @@ from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .observation import Observation
 from .potential_coupling import PotentialCoupling
 from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
+
+CF = Any  # an ngsolve CoefficientFunction (or a float)
 
 __all__ = ["MeshLayout", "PhaseFieldProblem", "default_layout", "initial_contour"]
 
@@ -103,10 +107,17 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self.n_scalar = self.scalar_space.ndof
         self.n_vertices = self.mesh.nv
         self._located: tuple[np.ndarray, np.ndarray, object] | None = None  # last located points (see sample)
+        # the Newton matrix keeps the multipliers out of the element assembly on the triangle meshes, where that
+        # assembly costs most (fem/bordered.py); the box meshes keep the full matrix, and their results to the bit
+        self.bordered = isinstance(self.layout, InterfaceMesh)
 
     def integrate(self, integrand: ng.CoefficientFunction) -> float:
         """Integral over the half plane (no 2 pi) with the forms' quadrature rule."""
         return float(ng.Integrate(integrand * self.dx, self.mesh))
+
+    def integrate_constraints(self, integrands: list[ng.CoefficientFunction]) -> list[float]:
+        """Integrals with the constraint rows' rule (``dx_constraint``), as the residual's multiplier rows."""
+        return [float(ng.Integrate(f * self.dx_constraint, self.mesh)) for f in integrands]
 
     def integrate_many(self, integrands: list[ng.CoefficientFunction]) -> list[float]:
         """:meth:`integrate` of several integrands in one pass over the mesh (shared subexpressions once).
@@ -231,12 +242,22 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
     # ------------------------------------------------------------------ residual
     def residual_form(self) -> ng.BilinearForm:
         """Nonlinear residual R(u) of one implicit step; Newton uses its NGSolve linearization."""
-        nd, config = self.nd, self.config
         C, P, dp, gam, *field = self.space.TrialFunction()
         v, q, lam, mu, *field_test = self.space.TestFunction()
+        a = ng.BilinearForm(self.space)
+        self.add_flow_rows(a, (C, P, *field), (v, q, *field_test), dp, gam)
+        volume_row, area_row = self.constraint_densities(C, dp, gam)
+        a += volume_row * lam * self.r * self.dx_constraint
+        a += area_row * mu * self.r * self.dx_constraint
+        return a
+
+    def add_flow_rows(self, a: ng.BilinearForm, trial: tuple, test: tuple, dp: CF, gam: CF) -> None:
+        """The C, P (and phi, S) rows of the residual (eqs 30-36, 45): trial/test (C, P[, phi[, S]])."""
+        nd = self.nd
+        C, P, *field = trial
+        v, q, *field_test = test
         dC_dt = self.rate * C + self.history
         r, dx = self.r, self.dx
-        a = ng.BilinearForm(self.space)
         a += forms.phase_equation(dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0) * r * dx
         a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
         if self.electric is not None:
@@ -252,18 +273,22 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
                 a += (phi - self.frozen_phi) * w * r * dx
         if self.maxwell is not None:  # the Maxwell traction, docs/model.md §12.4
             a += self.maxwell.c_row(C, v) * r * dx
+
+    def constraint_densities(self, C: CF, dp: CF, gam: CF) -> tuple[CF, CF]:
+        """Integrands (without r) of the volume and area rows (eq 28), integrated with ``dx_constraint``."""
+        nd, config = self.nd, self.config
+        dC_dt = self.rate * C + self.history
         volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
-        mode, dxc = config.constraints.volume, self.dx_constraint
+        mode = config.constraints.volume
         if mode == "fixed":
-            a += volume_excess * lam * r * dxc
+            volume_row = volume_excess
         elif mode == "penalty":
-            a += (-0.5 * dC_dt + 0.25 * nd.c1 * volume_excess) * lam * r * dxc
+            volume_row = -0.5 * dC_dt + 0.25 * nd.c1 * volume_excess
         else:
-            a += dp * lam * r / self.domain_measure * dxc
+            volume_row = dp / self.domain_measure
         if config.constraints.area == "fixed":
-            area_excess = forms.area_density(ng.grad(C), nd.b) - self._target_area / self.domain_measure  # L_2
-            a += area_excess * mu * r * dxc
+            area_row = forms.area_density(ng.grad(C), nd.b) - self._target_area / self.domain_measure  # L_2
         else:
             tension = config.constraints.tension / self.scales.tension  # fixed gamma (default 0)
-            a += (gam - tension) * mu * r / self.domain_measure * dxc
-        return a
+            area_row = (gam - tension) / self.domain_measure
+        return volume_row, area_row

@@ -12,7 +12,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..fem.bordered import BorderedSystem
 from ..fem.problem import PhaseFieldProblem
+from .bordered_jacobian import BorderedJacobian
 from .linear_solver import SOLVER_ERRORS, JacobianCache, RefreshPolicy, parallel_section
 
 __all__ = ["BDFStepper", "SolverState", "StepOutcome", "bdf_coefficients"]
@@ -108,7 +110,11 @@ class BDFStepper:
         self.estimate = estimate
         self.form = problem.residual_form()
         self.freedofs = problem.space.FreeDofs()
-        self.jacobian = JacobianCache(self.form, self.freedofs, solver, policy or RefreshPolicy())
+        policy = policy or RefreshPolicy()
+        if problem.bordered:  # the multipliers out of the element assembly (fem/bordered.py)
+            self.jacobian: JacobianCache = BorderedJacobian(BorderedSystem(problem), solver, policy)
+        else:
+            self.jacobian = JacobianCache(self.form, self.freedofs, solver, policy)
         self._residual = problem.solution.vec.CreateVector()
         self._update = problem.solution.vec.CreateVector()
         self.predicted: np.ndarray = np.zeros(0)  # the predictor of the last solve (see _prepare)

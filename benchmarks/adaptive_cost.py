@@ -1,0 +1,52 @@
+"""Cost of the adaptive default against the paper mesh, side by side in one invocation.
+
+Usage: python benchmarks/adaptive_cost.py [PRESET ...] [--set k=v ...]
+
+For each preset (default: cell-case1 cell-case2) runs to equilibrium on the paper mesh (mesh.kind = uniform) and
+on the default adaptive mesh, one after the other, and prints a markdown table: wall and CPU time, steps,
+rejections, Newton iterations, factorizations, elements, unknowns, remeshes and their time, and the resulting
+aspect ratio and energies (docs/performance.md 0.9).
+"""
+
+from __future__ import annotations
+
+import argparse
+import resource
+import time
+
+from electrovesicle.model.config_io import apply_overrides, load_preset
+from electrovesicle.observe.observables import EV
+from electrovesicle.simulation.run import run
+
+MESHES = {"paper mesh": ["mesh.kind=uniform"], "adaptive default": []}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("presets", nargs="*", default=["cell-case1", "cell-case2"])
+    parser.add_argument("--set", action="append", default=[])
+    args = parser.parse_args()
+    print(
+        "| preset | mesh | wall s | CPU s | steps | rejected | Newton | factorizations | elements | unknowns | "
+        "remeshes (s) | status | aspect | F_bm eV | F_dm eV |"
+    )
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for preset in args.presets:
+        for label, overrides in MESHES.items():
+            config = apply_overrides(load_preset(preset), [*overrides, *args.set])
+            wall, cpu = time.perf_counter(), time.process_time()
+            s = run(config, progress=False).summary
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            print(
+                f"| {preset} | {label} | {wall:.1f} | {cpu:.1f} | {s['steps']} | {s['rejected_steps']} | "
+                f"{s['newton_iterations']} | {s['factorizations']} | {s['elements']} | {s['unknowns']} | "
+                f"{s['remeshes']} ({s['remesh_time_s']:.2f}) | {s['status']} | {s['aspect_ratio']:.6f} | "
+                f"{s['bending_energy_J'] / EV:.4f} | {s['membrane_dielectric_energy_J'] / EV:.4f} |",
+                flush=True,
+            )
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"\npeak RSS of the whole invocation: {peak:.0f} MiB")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,92 @@
+"""The Newton matrix with its two multiplier rows and columns kept out of the element assembly.
+
+The unknowns are (x, m) with x = (C, P[, phi[, S]]) and m = (dp, gamma). Assembling the full Jacobian puts the
+two global multiplier dofs into every element, which costs NGSolve 0.6 s per linearization on a 10 k-triangle
+mesh against 0.1 s without them (docs/performance.md 0.9). So the Jacobian is built as the bordered matrix
+
+    J = [[A, B], [R^T, D]],   A = dr_x/dx,  B = dr_x/dm,  R^T = dr_m/dx,  D = dr_m/dm,
+
+with A the linearization of the flow rows on a space without multipliers (dp, gamma enter as Parameters), B
+the flow rows' derivatives in dp and gamma (:func:`~electrovesicle.fem.forms.multiplier_columns`, eq 33), R^T the
+gradients of the constraint integrals (NGSolve's ``Variation`` of the same densities the residual uses) and D
+from the constraint integrals' differences (affine in dp and gamma as well). The residual itself is still the
+full form's. :mod:`electrovesicle.stepping.bordered_jacobian` solves with J by block elimination.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import ngsolve as ng
+import numpy as np
+
+from . import forms
+
+if TYPE_CHECKING:
+    from .problem import PhaseFieldProblem
+
+__all__ = ["BorderedSystem"]
+
+
+class BorderedSystem:
+    """The pieces A, B, R, D of the Newton matrix of ``problem``'s residual at a state (see module docstring).
+
+    Args:
+        problem: the discretized problem (its ``space`` is (C, P, dp, gamma[, phi[, S]])).
+    """
+
+    def __init__(self, problem: PhaseFieldProblem) -> None:
+        self.problem = p = problem
+        components = [p.space.components[i] for i in range(len(p.space.components)) if i not in (2, 3)]
+        self.space = ng.FESpace(components)
+        self.freedofs = self.space.FreeDofs()
+        self.state = ng.GridFunction(self.space)
+        self.dp, self.gam = ng.Parameter(0.0), ng.Parameter(0.0)
+        trial, test = self.space.TrialFunction(), self.space.TestFunction()
+        self.form = ng.BilinearForm(self.space)
+        p.add_flow_rows(self.form, tuple(trial), tuple(test), self.dp, self.gam)
+        C, v = self.state.components[0], test[0]
+        self.column_forms = []
+        for column in forms.multiplier_columns(ng.grad(C), v, ng.grad(v), p.nd.b):
+            form = ng.LinearForm(self.space)
+            form += column * p.r * p.dx
+            self.column_forms.append(form)
+        self.constraint_forms = []
+        for density in p.constraint_densities(trial[0], self.dp, self.gam):
+            form = ng.BilinearForm(self.space)
+            form += ng.Variation(density * p.r * p.dx_constraint)
+            self.constraint_forms.append(form)
+        self._densities = p.constraint_densities(self.state.components[0], self.dp, self.gam)
+        n, full = p.n_scalar, p.space.ndof
+        self.reduced = np.r_[0 : 2 * n, 2 * n + 2 : full]  # full-vector indices of x
+        self.multipliers = np.array([2 * n, 2 * n + 1])  # full-vector indices of m
+        self._residual = self.state.vec.CreateVector()
+
+    def set_state(self, u: np.ndarray) -> None:
+        """Hold the full state u: x in the reduced GridFunction, dp and gamma in the Parameters."""
+        self.state.vec.FV().NumPy()[:] = u[self.reduced]
+        self.dp.Set(float(u[self.multipliers[0]]))
+        self.gam.Set(float(u[self.multipliers[1]]))
+
+    def _constraints(self) -> np.ndarray:
+        """The two constraint rows' values at the held state (the full residual's m entries)."""
+        p = self.problem
+        return np.array(p.integrate_constraints([d * p.r for d in self._densities]))
+
+    def borders(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """B (n_x, 2), R^T (2, n_x) and D (2, 2) at the held state."""
+        g0 = self._constraints()
+        columns, d_columns = [], []
+        for form in self.column_forms:
+            form.Assemble()
+            columns.append(np.array(form.vec.FV().NumPy(), copy=True))
+        for parameter in (self.dp, self.gam):  # the constraint rows are affine in dp and gamma
+            value = parameter.Get()
+            parameter.Set(value + 1.0)
+            d_columns.append(self._constraints() - g0)
+            parameter.Set(value)
+        rows = []
+        for form in self.constraint_forms:
+            form.Apply(self.state.vec, self._residual)
+            rows.append(np.array(self._residual.FV().NumPy(), copy=True))
+        return np.column_stack(columns), np.vstack(rows), np.column_stack(d_columns)
