@@ -69,7 +69,7 @@ def test_initial_case2_field_energies_on_the_paper_mesh_and_their_non_convergenc
     F_dm = -14.0730 eV (measured 2026-12-15; the paper's equilibrium value is -13.54 eV). The graded mesh of §15
     gives the same to 1e-6; refined to h = 0.5 um F_dm grows by the factor 1.5025 (as 1/h: not converged), F_de by
     1.266, while the pole voltage changes by 0.53 %."""
-    uniform = initial_case2([])
+    uniform = initial_case2(["mesh.kind=uniform"])
     assert uniform[0] == pytest.approx(-14.072982, rel=1e-5)
     assert uniform[1] == pytest.approx(-72422.071, rel=1e-5)
     graded = {h: initial_case2(["mesh.kind=uniform", f"mesh.h={h}", *GRADED]) for h in (7.5e-7, 5e-7)}

@@ -2,9 +2,10 @@
 
 The check is a documented stop, ``reached t_end`` at t = 1 s, not a step count: the number of steps depends on
 the first step and the step controller, which may change without changing what the preset promises.
-Measured (2026-12-15, t_end = 1 s, shared machine): cell 1.8 s wall, cell-case1 1.3 s, cell-case2 2.2 s
+Since 0.9 the defaults are the adaptive mesh (h_interface = b/4 = 0.125 um within 3 b of the membrane). On the
+paper mesh (2026-12-15, t_end = 1 s, shared machine): cell 1.8 s wall, cell-case1 1.3 s, cell-case2 2.2 s
 (3200 elements), vesicle 44 s (21 632 elements, 6 steps); cell-case3 stopped as ``failed: step below dt_min``
-after 13 s with 0.7's stepping and now reaches t_end in 23 steps from a first step of 1.0 ms (17-19 s wall).
+after 13 s with 0.7's stepping and reached t_end in 23 steps from a first step of 1.0 ms (17-19 s wall).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ def test_cell_presets_run_with_their_defaults(name):
 @pytest.mark.slow
 def test_vesicle_preset_runs_with_its_defaults():
     result = _run_preset("vesicle")
-    assert result.problem.mesh.ne == 21632  # its own box (156 um) at the default h = 0.75 um
+    assert result.summary["mesh_kind"] == "adaptive" and result.summary["h_interface_m"] == pytest.approx(1.25e-7)
 
 
 @pytest.mark.slow

@@ -130,7 +130,7 @@ def test_fast_and_reference_agree_over_a_transient_on_the_paper_mesh():
     the reference path (30 steps, 284 s wall on the shared machine), measured 2026-12-15: F_bm 3.8e-8, area
     2.3e-12, volume 1.0e-13, aspect 9.8e-6 relative apart, max |C_fast - C_ref| = 1.95e-4 (0.2 rtol). Thresholds
     at 4-5x: 1.5e-7, 1e-11, 5e-13, 4e-5 and 5e-4."""
-    config = apply_overrides(load_preset("cell-case1"), ["time.dt0=1.0", "time.t_end=100.0"])
+    config = apply_overrides(load_preset("cell-case1"), ["mesh.kind=uniform", "time.dt0=1.0", "time.t_end=100.0"])
     ref = run(apply_overrides(config, ["time.scheme=reference"]))
     fast = run(config)
     assert ref.status == fast.status == "reached t_end"
