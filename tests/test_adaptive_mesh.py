@@ -144,14 +144,18 @@ def test_a_moving_vesicle_remeshes_and_reports_its_resolution(moving_run):
 
 
 @pytest.mark.slow
-def test_an_interrupted_adaptive_run_resumes_to_the_same_result(tmp_path, moving_run):
-    """The checkpoint holds the contour its mesh was built around; netgen rebuilds the same mesh from it."""
+@pytest.mark.parametrize("after", [-1, 2])
+def test_an_interrupted_adaptive_run_resumes_to_the_same_result(tmp_path, moving_run, after):
+    """The checkpoint holds the contour its mesh was built around; netgen rebuilds the same mesh from it. Killed at
+    the step whose checkpoint precedes the first remesh (after = -1), the resumed run remeshes where the
+    uninterrupted one did; killed two steps after it (after = 2), it continues on the new mesh."""
     config = apply_overrides(load_preset("cell-case1"), [*MOVING, "output.checkpoint_every=1"])
     steps = moving_run.stats.steps
     first_remesh = next(i for i, row in enumerate(moving_run.history) if row["remeshed"])
-    simulate(config, [Checkpointer(tmp_path, 1), _Interrupt(first_remesh + 2)])
+    simulate(config, [Checkpointer(tmp_path, 1), _Interrupt(first_remesh + after)])
     checkpoint = load_checkpoint(tmp_path / CHECKPOINT_FILE)
-    assert checkpoint.mesh_contour is not None and checkpoint.stats.remeshes >= 1
+    assert checkpoint.mesh_contour is not None and checkpoint.stats.remeshes == (after > 0)
     resumed = simulate(config, [Checkpointer(tmp_path, 1)], resume=checkpoint)
     assert resumed.stats.steps == steps and resumed.stats.remeshes == moving_run.stats.remeshes
+    assert [row["remeshed"] for row in resumed.history] == [row["remeshed"] for row in moving_run.history]
     assert resumed.summary["bending_energy_J"] == pytest.approx(moving_run.summary["bending_energy_J"], rel=1e-12)

@@ -161,20 +161,30 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
         if problem.staggered:
             problem.hold_potential(state.u)
         snapshot = observe(problem, state.u)
+    # a checkpoint is written before its step's remesh: the resumed run remeshes where the uninterrupted one did
+    continues = resume is not None and (not resume.status or resume.status.startswith("failed"))
+    remeshed = continues and _needs_remesh(problem, snapshot)
+    if remeshed:
+        began = time.perf_counter()
+        problem, state = _remesh(problem, state, snapshot)
+        context.problem, context.state = problem, state
+        traction = problem.maxwell.observer() if problem.maxwell is not None else None
+        stats.remeshes += 1
+        stats.remesh_time_s += time.perf_counter() - began
     wall_before = stats.wall_time_s
     if traction is not None:  # the Maxwell traction of this state, before the first step's trial solves use it
         traction.initialize(context)
     stepper, controller = make_scheme(problem)
     context.solver_reset, context.controller_memory = stepper.jacobian.invalidate, controller.memory
     if resume is not None:
-        controller.restore(resume.controller_memory)
+        controller.restore(() if remeshed else resume.controller_memory)
     else:
         dt = context.next_dt = _first_step(stepper, state, problem, stats)
     for obs in observers:
         obs.initialize(context)
     if traction is not None:  # then it follows every accepted step, first of all observers
         observers.insert(0, traction)
-    status, converged, remeshed = "", False, False
+    status, converged = "", False
     if resume is None:
         for obs in observers:
             obs.handle(context, snapshot)
