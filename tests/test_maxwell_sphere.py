@@ -156,3 +156,19 @@ def test_membrane_charging_time_is_reproduced(solutions):
     taus = {b: (solutions[b, 0.0][0] / solutions[b, 1e5][0]).imag / omega for b in WIDTHS}
     assert abs(taus[WIDTHS[1]] / tau_sharp - 1) < abs(taus[WIDTHS[0]] / tau_sharp - 1)
     assert abs(_richardson(taus) / tau_sharp - 1) < 0.005, (taus, tau_sharp)
+
+
+def test_face_samples_across_the_axis_read_the_mirror_image():
+    """phi is even in r, so a face sample at r < 0 is phi at |r| (not at r = 0): for phi = r^2, which the
+    quadratic extrapolation to the face reproduces exactly, both faces of a membrane near the axis read phi(r0)
+    and the transmembrane voltage vanishes (clamping to r = 0 gave a voltage of the order of r0^2)."""
+    from electrovesicle.fem.mesh import BoxMesh
+    from electrovesicle.model.config_io import load_preset
+
+    mesh = BoxMesh(2.0, 2.0, 0.05).build()
+    z = np.linspace(-0.5, 0.5, 5)
+    points = np.column_stack([np.full_like(z, 0.1), z])
+    normals = np.column_stack([np.ones_like(z), np.zeros_like(z)])
+    media = LeakyMedia.from_config(load_preset("cell"))
+    faces = interface_traction(ng.x * ng.x, mesh, points, normals, z - z[0], 0.2, media)
+    assert np.max(np.abs(faces.tmv)) < 1e-12

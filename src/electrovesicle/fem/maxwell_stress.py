@@ -151,7 +151,7 @@ def interface_traction(
         rows = []
         for s in offsets:
             q = points + sign * s * normals
-            q[:, 0] = np.maximum(q[:, 0], 0.0)
+            q[:, 0] = np.abs(q[:, 0])  # phi is even in r: a point across the axis reads its mirror image
             rows.append(np.asarray(phi(mesh(q[:, 0], q[:, 1])), dtype=dtype).ravel())
         return _extrapolate(np.array(rows), offsets)
 
