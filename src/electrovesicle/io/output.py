@@ -69,7 +69,11 @@ class RunFolder:
         self._vtk = VTKSeries(self.path / "fields")
         if context.resumed:
             self._reload_outputs()
-            self._vtk.resume(context.history[-1]["time_s"])
+            t = context.history[-1]["time_s"]
+            self._vtk.resume(t)
+            if context.stats.steps % self.every == 0 and all(e.time != t for e in self._vtk.entries):
+                # killed between the checkpoint's history row and its snapshot: write the snapshot now
+                self._vtk.write(context.problem, context.state.u, t, context.stats.steps)
         else:
             atomic_write_text(self.path / "config.toml", dump_toml(context.config))
         write_json_atomic(self.path / "status.json", {"status": "running", "version": __version__})
