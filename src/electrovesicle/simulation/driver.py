@@ -73,12 +73,17 @@ def _needs_remesh(problem: PhaseFieldProblem, snapshot: Snapshot) -> bool:
 
 
 def _remesh(
-    problem: PhaseFieldProblem, state: SolverState, snapshot: Snapshot
+    problem: PhaseFieldProblem, state: SolverState, snapshot: Snapshot, stats: RunStats
 ) -> tuple[PhaseFieldProblem, SolverState]:
-    """A problem on a new interface mesh around the current contour, with the state and its history moved."""
+    """A problem on a new interface mesh around the current contour, with the state and its history moved
+    (counted, and timed, in ``stats``)."""
+    began = time.perf_counter()
     vectors = [state.u] + [u for _, u in state.previous]
     new, moved = remesh(problem, vectors, snapshot.contour / problem.scales.length)
     previous = tuple((t, u) for (t, _), u in zip(state.previous, moved[1:], strict=True))
+    stats.remeshes += 1
+    stats.remesh_time_s += time.perf_counter() - began
+    log.debug("remesh %d at t=%.4g s: %d elements", stats.remeshes, state.t * problem.scales.time, new.mesh.ne)
     return new, SolverState(state.t, moved[0], previous)
 
 
@@ -165,12 +170,9 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     continues = resume is not None and (not resume.status or resume.status.startswith("failed"))
     remeshed = continues and _needs_remesh(problem, snapshot)
     if remeshed:
-        began = time.perf_counter()
-        problem, state = _remesh(problem, state, snapshot)
+        problem, state = _remesh(problem, state, snapshot, stats)
         context.problem, context.state = problem, state
         traction = problem.maxwell.observer() if problem.maxwell is not None else None
-        stats.remeshes += 1
-        stats.remesh_time_s += time.perf_counter() - began
     wall_before = stats.wall_time_s
     if traction is not None:  # the Maxwell traction of this state, before the first step's trial solves use it
         traction.initialize(context)
@@ -230,8 +232,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
                     context.status = status
             remeshed = not status and _needs_remesh(problem, snapshot)
             if remeshed:
-                began = time.perf_counter()
-                problem, state = _remesh(problem, state, snapshot)
+                problem, state = _remesh(problem, state, snapshot, stats)
                 stepper, _ = make_scheme(problem)  # forms, free dofs and factorization belong to the mesh
                 controller.restore(())  # the transfer's jump is no step history: restart the error memory
                 context.problem, context.state = problem, state
@@ -241,9 +242,6 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
                     traction = problem.maxwell.observer()
                     traction.initialize(context)
                     observers.insert(0, traction)
-                stats.remeshes += 1
-                stats.remesh_time_s += time.perf_counter() - began
-                log.debug("remesh %d at t=%.4g s: %d elements", stats.remeshes, state.t * tau, problem.mesh.ne)
     except KeyboardInterrupt:
         status = INTERRUPTED
     stats.wall_time_s = wall_before + time.perf_counter() - start
