@@ -2,8 +2,9 @@
 
 Usage: python benchmarks/adaptive_cost.py [PRESET ...] [--set k=v ...]
 
-For each preset (default: cell-case1 cell-case2) runs to equilibrium on the paper mesh (mesh.kind = uniform) and
-on the default adaptive mesh, one after the other, and prints a markdown table: wall and CPU time, steps,
+For each preset (default: cell-case1 cell-case2) runs to equilibrium on the paper mesh (mesh.kind = uniform), on the
+adaptive mesh at h_interface = b/4 (the 0.9 default) and on the default adaptive mesh (b/6), one after the other,
+and prints a markdown table: wall and CPU time, steps,
 rejections, Newton iterations, factorizations, elements, unknowns, remeshes and their time, and the resulting
 aspect ratio and energies (docs/performance.md 0.9).
 """
@@ -18,7 +19,8 @@ from electrovesicle.model.config_io import apply_overrides, load_preset
 from electrovesicle.observe.observables import EV
 from electrovesicle.simulation.run import run
 
-MESHES = {"paper mesh": ["mesh.kind=uniform"], "adaptive default": []}
+MESHES = {"paper mesh": ["mesh.kind=uniform"], "adaptive b/4": ["h/b=4"], "adaptive default": []}
+"""Overrides per mesh; "h/b=N" sets mesh.h_interface to the config's b / N."""
 
 
 def main() -> None:
@@ -33,7 +35,11 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for preset in args.presets:
         for label, overrides in MESHES.items():
-            config = apply_overrides(load_preset(preset), [*overrides, *args.set])
+            config = apply_overrides(load_preset(preset), args.set)
+            for item in overrides:
+                if item.startswith("h/b="):
+                    item = f"mesh.h_interface={config.phase_field.b / float(item.split('=')[1])!r}"
+                config = apply_overrides(config, [item])
             wall, cpu = time.perf_counter(), time.process_time()
             s = run(config, progress=False).summary
             wall, cpu = time.perf_counter() - wall, time.process_time() - cpu

@@ -159,3 +159,20 @@ def test_an_interrupted_adaptive_run_resumes_to_the_same_result(tmp_path, moving
     assert resumed.stats.steps == steps and resumed.stats.remeshes == moving_run.stats.remeshes
     assert [row["remeshed"] for row in resumed.history] == [row["remeshed"] for row in moving_run.history]
     assert resumed.summary["bending_energy_J"] == pytest.approx(moving_run.summary["bending_energy_J"], rel=1e-12)
+
+
+def test_a_state_from_a_run_on_other_adaptive_sizes_is_interpolated_not_copied(tmp_path):
+    """Same mesh contour, other h_interface: netgen meshes it differently, so the dofs must be interpolated (a copy
+    put C on the wrong nodes: the contour then enclosed 0.07 of the held volume)."""
+    from electrovesicle import run
+
+    base = apply_overrides(load_preset("cell-case1"), [*ADAPTIVE, "initial.shape=prolate", "time.t_end=2"])
+    first = run(base, out=tmp_path / "first")
+    finer = apply_overrides(base, ["mesh.h_interface=3.3e-7", "initial.shape=from", f"initial.from={tmp_path}/first"])
+    again = run(apply_overrides(finer, ["time.t_end=1e-3", "time.dt0=1e-3"]))
+    assert again.summary["elements"] != first.summary["elements"]
+    before, after = first.history[-1], again.history[0]
+    assert after["contour_volume_ratio"] == pytest.approx(before["contour_volume_ratio"], abs=2e-3)
+    assert after["aspect_ratio"] == pytest.approx(before["aspect_ratio"], abs=2e-3)
+    same = run(apply_overrides(base, ["initial.shape=from", f"initial.from={tmp_path}/first", "time.t_end=1e-3"]))
+    assert same.history[0]["bending_energy_J"] == pytest.approx(before["bending_energy_J"], rel=1e-9)  # copied

@@ -15,6 +15,7 @@ from hypothesis import strategies as st
 
 import electrovesicle as ev
 from electrovesicle.cli import main
+from electrovesicle.model.parameters import AUTO_H_PER_B
 from electrovesicle.studies.converge import mesh_key, mesh_kind, parse_widths, plan_widths
 from electrovesicle.studies.richardson import ORDER_RANGE, extrapolate, observed_order
 
@@ -113,10 +114,11 @@ def test_widths_are_sorted_and_the_mesh_follows_b():
     assert [c.mesh.h for c in implied.configs.values()] == pytest.approx([1.5e-6, 7.5e-7])
     graded = ev.with_overrides(base, {"mesh.kind": "graded", "mesh.h_far": 2e-6, "mesh.core": 1.5e-5})
     assert mesh_kind(graded) == "graded" and mesh_key(graded) == "mesh.h"
-    adaptive = ev.load_preset("cell-case1")  # h_interface = auto: b / 4
+    adaptive = ev.load_preset("cell-case1")  # h_interface = auto: b / AUTO_H_PER_B
     assert mesh_key(adaptive) == "mesh.h_interface" and mesh_kind(adaptive) == "adaptive"
     follows = plan_widths(adaptive, [1e-6, 5e-7])
-    assert [c.h_interface for c in follows.configs.values()] == pytest.approx([2.5e-7, 1.25e-7])
+    expected = [1e-6 / AUTO_H_PER_B, 5e-7 / AUTO_H_PER_B]
+    assert [c.h_interface for c in follows.configs.values()] == pytest.approx(expected)
 
 
 RUN = [

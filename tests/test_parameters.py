@@ -46,7 +46,7 @@ def test_override_parses_toml_values():
         ("membrane.k=nan", ["membrane.k", "finite"]),
         ("geometry.R0=3e-5", ["geometry.R0", "box"]),
         ("time.order=3", ["time.order", "[1, 2]"]),
-        ("mesh.h_far=1e-7", ["mesh.h_far", "[mesh.h_interface, min(W, L)/4]"]),
+        ("mesh.h_far=5e-8", ["mesh.h_far", "[mesh.h_interface, min(W, L)/4]"]),
         ("mesh.core=1.4e-5", ["mesh.core", "mesh.kind = 'graded'"]),
         ("mesh.kind=graded", ["mesh.h_far", "[mesh.h, min(W, L)/4]"]),
         ("mesh.band=0.5", ["mesh.band", "[1, 20]"]),

@@ -2,8 +2,8 @@
 
 The check is a documented stop, ``reached t_end`` at t = 1 s, not a step count: the number of steps depends on
 the first step and the step controller, which may change without changing what the preset promises.
-Since 0.9 the defaults are the adaptive mesh (h_interface = b/4 = 0.125 um within 3 b of the membrane). On the
-paper mesh (2026-12-15, t_end = 1 s, shared machine): cell 1.8 s wall, cell-case1 1.3 s, cell-case2 2.2 s
+The defaults are the adaptive mesh (0.9; h_interface = b/6 = 0.083 um within 3 b of the membrane since 0.10).
+On the paper mesh (2026-12-15, t_end = 1 s, shared machine): cell 1.8 s wall, cell-case1 1.3 s, cell-case2 2.2 s
 (3200 elements), vesicle 44 s (21 632 elements, 6 steps); cell-case3 stopped as ``failed: step below dt_min``
 after 13 s with 0.7's stepping and reached t_end in 23 steps from a first step of 1.0 ms (17-19 s wall).
 """
@@ -15,6 +15,7 @@ import pytest
 from electrovesicle import load_preset, run
 from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.model.presets import PRESETS
+from electrovesicle.observe.observers import COLLAPSE_REASON
 
 T_END = 1.0
 FAST = ("cell", "cell-case1", "cell-case2")
@@ -39,11 +40,18 @@ def test_cell_presets_run_with_their_defaults(name):
 @pytest.mark.slow
 def test_vesicle_preset_runs_with_its_defaults():
     result = _run_preset("vesicle")
-    assert result.summary["mesh_kind"] == "adaptive" and result.summary["h_interface_m"] == pytest.approx(1.25e-7)
+    assert result.summary["mesh_kind"] == "adaptive" and result.summary["h_interface_m"] == pytest.approx(5e-7 / 6)
 
 
 @pytest.mark.slow
 def test_case3_preset_runs_with_its_defaults():
     """Failed with 0.7's dt0 = 40 s, dt_min = 0.1 s ('failed: step below dt_min'); the automatic first step
-    starts it (2026-12-15: first step 1.0 ms, 23 steps, no rejection, 17-19 s wall)."""
-    _run_preset("cell-case3")
+    starts it (2026-12-15, paper mesh: first step 1.0 ms, 23 steps to t = 1 s). On the resolved default mesh the
+    flexoelectric term thins the membrane profile below phase_field.min_width within the first second
+    (model.md §15; 2026-12-18: 0.25 um = 0.50 b at t = 0.40 s, 29 steps): the run ends with that documented
+    stop, never with a solver failure."""
+    config = load_preset("cell-case3")
+    result = run(apply_overrides(config, [f"time.t_end={T_END}"]))
+    assert result.status.startswith(COLLAPSE_REASON), result.status
+    assert 0 < result.history[-1]["time_s"] < T_END
+    assert result.history[-1]["interface_width_min_m"] < config.phase_field.min_width * config.phase_field.b

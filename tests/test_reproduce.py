@@ -6,9 +6,11 @@ import json
 
 import pytest
 
+from electrovesicle import load_preset
 from electrovesicle.cli import main
+from electrovesicle.model.parameters import ConfigError
 from electrovesicle.studies.comparison import ramp_table, run_table
-from electrovesicle.studies.reproduce import reproduce, target_names
+from electrovesicle.studies.reproduce import _columns_of, _config, reproduce, target_names
 from electrovesicle.studies.targets import EV, TARGETS
 
 ISSUE_TARGETS = ["fig3", "fig4", "fig5", "fig6", "fig8", "fig9", "fig10", "fig12", "mesh-study", "all"]
@@ -22,21 +24,45 @@ def test_every_target_of_the_issue_exists():
             assert len(target.levels) == len(target.level_classes) >= 2
 
 
-def test_run_table_gives_ours_paper_and_ratio():
+def test_run_table_gives_paper_then_ours_on_both_meshes_with_ratios():
     summary = {"bending_energy_J": 82.5 * EV, "shape_class": "sphere", "status": "equilibrium"}
     summary["_history0"] = {"bending_energy_J": 108.0 * EV}
-    table = run_table(TARGETS["fig3"], [summary])
-    assert "| F_bm final (eV) | 82.5 | 165 | 0.5 |" in table
-    assert "| F_bm at t = 0 (eV) | 108 | 216 | 0.5 |" in table
-    assert "| Case I | sphere | sphere | yes |" in table
+    converged = {**summary, "bending_energy_J": 165.0 * EV, "shape_class": "prolate", "aspect_ratio": 1.2}
+    table = run_table(TARGETS["fig3"], [summary], [converged])
+    assert "| F_bm final (eV) | 165 | 82.5 | 165 | 0.5 | 1 |" in table
+    assert "| F_bm at t = 0 (eV) | 216 | 108 | 108 | 0.5 | 0.5 |" in table
+    assert "| Case I | sphere | sphere | prolate | yes / no | - | 1.2 | - |" in table
+    assert "| Case I | converged | prolate | 1.2 |" in table
 
 
-def test_ramp_table_counts_matching_classes():
+def test_a_column_not_run_reads_as_a_dash():
+    summary = {"shape_class": "sphere", "aspect_ratio": 1.0, "mesh_kind": "uniform", "h_interface_m": 7.5e-7}
+    table = run_table(TARGETS["fig3"], [summary], None)
+    assert "| Case I | sphere | sphere | - | yes / - | 1 | - | - |" in table
+    assert "- converged: not run." in table and "- paper mesh: uniform mesh, h at the membrane 0.75 um" in table
+
+
+def test_ramp_table_counts_matching_classes_per_mesh():
     target = TARGETS["fig9"]
-    summaries = [{"shape_class": c} for c in ("sphere", "prolate", "prolate", "cylinder", "prolate")]
-    table = ramp_table(target, list(target.levels), summaries, list(target.level_classes))
-    assert "| 20 | prolate | prolate | yes |" in table and "| 50 | prolate | cylinder | no |" in table
-    assert "Shape classes matching the paper: 1 of 2 stated levels." in table
+    summaries = [{"shape_class": c, "aspect_ratio": 1.1} for c in ("sphere", "prolate", "prolate", "cylinder")]
+    converged = [
+        {"shape_class": c, "aspect_ratio": 1.21} for c in ("sphere", "prolate", "cylinder", "cylinder", "cylinder")
+    ]
+    table = ramp_table(target, list(target.levels), summaries, list(target.level_classes), converged)
+    assert "| 20 kV/m | prolate | prolate | prolate | yes / yes | 1.1 | 1.21 | +10.00 % |" in table
+    assert "| 50 kV/m | cylinder | - | cylinder | - / yes | - | 1.21 | - |" in table  # one ramp ended earlier
+    assert "Shape classes matching the paper (paper mesh / converged): 1 / 2 of 2 stated levels." in table
+
+
+def test_converged_column_drops_every_mesh_setting_and_keeps_b():
+    target = TARGETS["fig8"]
+    paper = _config(target, (), quick=False, model="paper")
+    converged = _config(target, (), quick=False, model="paper", converged=True)
+    assert paper.mesh.kind == "graded" and converged.mesh.kind == "adaptive"
+    assert converged.phase_field.b == paper.phase_field.b == 1.3e-6
+    assert converged.h_interface == pytest.approx(1.3e-6 / 6)
+    assert converged.mesh == load_preset("vesicle").mesh  # every mesh key at the preset's default
+    assert _columns_of(TARGETS["mesh-study"], "both") == (True, False)  # the mesh study is of the paper's meshes
 
 
 def test_bad_target_is_one_line_exit_2(tmp_path, capsys):
@@ -51,7 +77,10 @@ def test_quick_target_end_to_end_and_resume_skips_it(tmp_path):
     assert main(["reproduce", "fig3", "--quick", "--out", str(out), "--no-progress"]) == 0
     table = (out / "fig3" / "comparison.md").read_text()
     assert "F_bm final" in table and "Wall time:" in table
-    assert (out / "fig3" / "fig3.png").stat().st_size > 1000
+    assert "- converged: adaptive mesh, h at the membrane 0.5 um, b = 1 um" in table
+    for figure in ("fig3.png", "fig3_maps.png", "fig3_maps_converged.png"):
+        assert (out / "fig3" / figure).stat().st_size > 1000
+    assert (out / "fig3" / "converged" / "runs" / "Case_I" / "summary.json").is_file()
     stamp = (out / "fig3" / "runs" / "Case_I" / "summary.json").stat().st_mtime_ns
     results = reproduce("fig3", out, quick=True, resume=True)
     assert (out / "fig3" / "runs" / "Case_I" / "summary.json").stat().st_mtime_ns == stamp
@@ -59,18 +88,27 @@ def test_quick_target_end_to_end_and_resume_skips_it(tmp_path):
     assert main(["reproduce", "fig3", "--quick", "--out", str(out), "--no-progress"]) == 2  # non-empty, refused
 
 
+def test_one_mesh_column_runs_alone(tmp_path):
+    out = tmp_path / "rep"
+    (result,) = reproduce("fig3", out, quick=True, mesh="converged")
+    assert not (out / "fig3" / "runs").exists() and (out / "fig3" / "converged" / "runs" / "Case_I").is_dir()
+    assert "- paper mesh: not run." in result.table and "meshes: converged" in result.table
+    with pytest.raises(ConfigError, match="mesh = 'fine'; allowed: both, paper, converged"):
+        reproduce("fig3", tmp_path / "other", quick=True, mesh="fine")
+
+
 def test_resumed_target_reports_the_runs_wall_time_over_every_invocation(tmp_path):
     out = tmp_path / "rep"
-    reproduce("fig3", out, quick=True)
+    reproduce("fig3", out, quick=True, mesh="paper")
     path = out / "fig3" / "runs" / "Case_I" / "summary.json"
     summary = json.loads(path.read_text())
     summary["wall_time_s"] = 5000.0  # as if the run had taken long in an earlier invocation
     path.write_text(json.dumps(summary))
     (out / "fig3" / "comparison.md").unlink()  # as if interrupted after the run, before the table
-    first = reproduce("fig3", out, quick=True, resume=True)[0]
+    first = reproduce("fig3", out, quick=True, resume=True, mesh="paper")[0]
     assert float(first.table.split("Wall time: ")[1].split()[0]) < 5000.0  # the finished run is loaded, not rerun
     assert "over every invocation is 5000 s." in first.table and first.wall_time_s == 5000.0
-    again = reproduce("fig3", out, quick=True, resume=True)[0]  # skipped: its table is read back
+    again = reproduce("fig3", out, quick=True, resume=True, mesh="paper")[0]  # skipped: its table is read back
     assert again.wall_time_s == 5000.0
 
 

@@ -60,6 +60,12 @@ def _parser() -> argparse.ArgumentParser:
         default="paper",
         help="field model of every run (maxwell: the paper's setups under Maxwell-stress forcing)",
     )
+    rep.add_argument(
+        "--mesh",
+        choices=("both", "paper", "converged"),
+        default="both",
+        help="run each target on the paper's mesh and on the converged adaptive mesh (both), or on one of them",
+    )
     sweep = sub.add_parser("sweep", help="run a grid of runs or ramps on a Dask cluster")
     sweep.add_argument("spec", help="sweep spec FILE.toml (base, mode, [set], [grid], [ramp])")
     sweep.add_argument("--out", default=None, help="sweep folder (default runs/<spec name>)")
@@ -156,6 +162,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         resume=args.resume,
         progress=not args.no_progress,
         model=args.model,
+        mesh=args.mesh,
     )
     for r in results:
         print(json.dumps({"target": r.name, "wall_time_s": round(r.wall_time_s, 1), "failed": r.failed}))

@@ -34,6 +34,7 @@ __all__ = [
     "ProfileConstants",
     "SharpPotential",
     "Spheroid",
+    "profile_conductivity",
     "profile_constants",
     "sharp_field_energies",
     "spheroid_of",
@@ -47,7 +48,7 @@ TWO_PI = 2.0 * math.pi
 # ---------------------------------------------------------------------------------------------- profile
 
 
-def _sigma(C: float, sigma_i: float, sigma_m: float, sigma_o: float) -> float:
+def profile_conductivity(C: float, sigma_i: float, sigma_m: float, sigma_o: float) -> float:
     """sigma(C) of eq (36), S/m (as :func:`electrovesicle.fem.electric_forms.conductivity`)."""
     C8 = C**8
     return 0.25 * (sigma_i * (1 - C) ** 2 * C8 + sigma_m * (1 - C * C) ** 2 + sigma_o * (1 + C) ** 2 * C8)
@@ -86,7 +87,7 @@ def profile_constants(config: Config) -> ProfileConstants:
     w = (sm / max(si, so)) ** 0.125
 
     def sigma(C: float) -> float:
-        return _sigma(C, si, sm, so)
+        return profile_conductivity(C, si, sm, so)
 
     def integral(f: Callable[[float], float]) -> float:
         total = 0.0

@@ -1,4 +1,4 @@
-"""Montage of the final C and phi maps of several run folders (ramp levels, sweep points)."""
+"""Montages of several run folders (ramp levels, sweep points): final C and phi maps, and C = 0 overlays."""
 
 from __future__ import annotations
 
@@ -11,7 +11,10 @@ import numpy as np
 
 from .plotting import UM, plot_phase_field
 
-__all__ = ["save_montage", "plot_potential"]
+__all__ = ["final_contour", "plot_contour_overlay", "plot_potential", "save_contour_overlay", "save_montage"]
+
+OVERLAY_STYLES = (("0.35", "--"), ("tab:red", "-"))
+"""Colour and line style of the first and second run of an overlay panel (paper mesh dashed, converged solid)."""
 
 
 def plot_potential(grid_r: np.ndarray, grid_z: np.ndarray, phi: np.ndarray, contour: np.ndarray, ax=None):
@@ -44,4 +47,74 @@ def save_montage(folders: Sequence[Path], labels: Sequence[str], path: Path) -> 
         plot_phase_field(r, z, C, contour, ax=axes[0, j], title=label)
         plot_potential(r, z, phi, contour, ax=axes[1, j])
     fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def final_contour(folder: Path | None) -> np.ndarray | None:
+    """The final C = 0 contour (r, z in m) of a run folder, or None if it has no final state."""
+    grid = Path(folder) / "fields" / "final_grid.h5" if folder is not None else None
+    if grid is None or not grid.is_file():
+        return None
+    with h5py.File(grid, "r") as f:
+        return np.array(f["contour"])
+
+
+def plot_contour_overlay(
+    contours: Sequence[np.ndarray | None], names: Sequence[str], ax=None, title: str = "", legend: bool = True
+):
+    """C = 0 contours (r, z in m) of runs of one setup, mirrored about the axis, cropped to the vesicle (um)."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(2.4, 2.6))
+    drawn = [c for c in contours if c is not None and len(c)]
+    for contour, name, (colour, style) in zip(contours, names, OVERLAY_STYLES, strict=False):
+        if contour is None or not len(contour):
+            continue
+        r, z = contour[:, 0] * UM, contour[:, 1] * UM
+        ax.plot(np.concatenate([-r[::-1], r]), np.concatenate([z[::-1], z]), color=colour, ls=style, lw=1.1, label=name)
+    if drawn:
+        points = np.vstack(drawn) * UM
+        reach = max(np.abs(points[:, 0]).max(), 1e-3)
+        zmin, zmax = points[:, 1].min(), points[:, 1].max()
+        pad = 0.06 * max(2 * reach, zmax - zmin)
+        ax.set_xlim(-reach - pad, reach + pad)
+        ax.set_ylim(zmin - pad, zmax + pad)
+    else:
+        ax.text(0.5, 0.5, "no final state", ha="center", va="center", transform=ax.transAxes)
+    ax.set_aspect("equal")
+    ax.tick_params(labelsize=7)
+    if title:
+        ax.set_title(title, fontsize=8)
+    if legend and drawn:
+        ax.legend(fontsize=6, frameon=False)
+    return ax
+
+
+def save_contour_overlay(
+    columns: Sequence[Sequence[Path | None]], names: Sequence[str], titles: Sequence[str], path: Path, per_row: int = 4
+) -> None:
+    """One small panel per setup (ramp level, run) overlaying the final contours of each column's run of it.
+
+    Args:
+        columns: per column (e.g. paper mesh, converged), the run folder of each setup (None: not run).
+        names: the columns' legend entries.
+        titles: one per setup, e.g. "10 kV/m: oblate / oblate".
+        path: PNG to write.
+        per_row: panels per row.
+    """
+    path.parent.mkdir(parents=True, exist_ok=True)
+    n = max(len(titles), 1)
+    cols = min(n, per_row)
+    rows = -(-n // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(2.1 * cols, 2.3 * rows), squeeze=False, layout="constrained")
+    for k, title in enumerate(titles):
+        contours = [final_contour(folders[k]) if k < len(folders) else None for folders in columns]
+        plot_contour_overlay(contours, names, ax=axes[k // cols, k % cols], title=title, legend=False)
+    handles, legend_names = axes[0, 0].get_legend_handles_labels()
+    if handles:
+        fig.legend(handles, legend_names, loc="outside lower center", ncols=len(handles), fontsize=7, frameon=False)
+    for k in range(len(titles), rows * cols):
+        axes[k // cols, k % cols].set_axis_off()
+    fig.supxlabel("r (um)", fontsize=8)
+    fig.supylabel("z (um)", fontsize=8)
+    fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -57,6 +57,16 @@ def _same_nodes(a: np.ndarray, b: np.ndarray) -> bool:
     return a.shape == b.shape and bool(np.allclose(a, b, rtol=0.0, atol=1e-9))
 
 
+def _same_interface_mesh(f: h5py.File, layout: InterfaceMesh) -> bool:
+    """Whether a state file's adaptive mesh is ``layout``'s: the same contour, sizes and box (netgen then builds the
+    same mesh vertex for vertex). The contour alone is not enough: another h_interface meshes it differently."""
+    if "mesh_contour_um" not in f or not np.array_equal(np.array(f["mesh_contour_um"]), layout.contour):
+        return False
+    stored = [f.attrs.get(key) for key in ("h_interface_um", "band_um", "h_far_um", "half_width_um", "half_height_um")]
+    wanted = [layout.h_interface, layout.band, layout.h_far, layout.half_width, layout.half_height]
+    return all(value is not None and float(value) == float(w) for value, w in zip(stored, wanted, strict=True))
+
+
 def state_contour(run_dir: str) -> np.ndarray | None:
     """The contour (um) an adaptive run started from an earlier run's final state meshes around.
 
@@ -95,7 +105,7 @@ def load_state_C(run_dir: str, problem: PhaseFieldProblem) -> np.ndarray:
     with h5py.File(path, "r") as f:
         layout = problem.layout
         if isinstance(layout, InterfaceMesh):
-            if "mesh_contour_um" in f and np.array_equal(np.array(f["mesh_contour_um"]), layout.contour):
+            if _same_interface_mesh(f, layout):
                 return np.array(f["u"])[: problem.n_scalar].copy()
             return _interpolated_C(run_dir, f, problem)
         if "nr" not in f.attrs:

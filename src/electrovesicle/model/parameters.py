@@ -40,8 +40,9 @@ MAX_STEP_GROWTH = 2.414
 """Largest step growth factor: variable-step BDF2 is zero-stable only for step ratios below 1 + sqrt(2)
 (Grigorieff 1983; Hairer, Norsett & Wanner, Solving ODEs I, III.5)."""
 MESH_KINDS = ("uniform", "graded", "adaptive")
-AUTO_H_PER_B = 4.0
-"""Elements per b in the adaptive mesh's band when ``mesh.h_interface = "auto"`` (docs/decisions.md)."""
+AUTO_H_PER_B = 6.0
+"""Elements per b in the adaptive mesh's band when ``mesh.h_interface = "auto"``: b/6 converges the field energies
+and the field-driven shapes to about 1 % (b/4 does not; validation.md §19, §20; docs/decisions.md, Meshes)."""
 FAR_FRACTION = 30.0
 """The adaptive mesh's far size is min(W, L) / FAR_FRACTION when ``mesh.h_far = 0`` (2 um on the Cell box)."""
 MAX_ELEMENTS_PER_WIDTH = 2.0
@@ -125,6 +126,15 @@ class PhaseField(Section):
     SECTION = "phase_field"
     b: float = param(5.0e-7, "m", "interface width parameter b of C = tanh(d / (sqrt(2) b))", lo=0)
     mobility: float = param(1.0, "m^3/(J s)", "gradient-flow mobility M in dC/dt = -M dF/dC (paper: 1)", lo=0)
+    min_width: float = param(
+        0.5,
+        "b",
+        "stop when the local interface width 1/(sqrt(2)|grad C|) on the C = 0 contour falls below this many b: the "
+        "profile is no longer the tanh of width b every diffuse energy is derived for (0: never stop)",
+        lo=0,
+        lo_open=False,
+        hi=1.0,
+    )
 
 
 @dataclass(frozen=True)

@@ -11,7 +11,16 @@ from tqdm import tqdm
 from .observables import EV, Snapshot
 from .resolution import resolution_warning
 
-__all__ = ["CoreWatch", "LogObserver", "ProgressBar", "ResolutionWatch", "SteadyStateStop", "StopObserver"]
+__all__ = [
+    "COLLAPSE_REASON",
+    "CoreWatch",
+    "InterfaceCollapseStop",
+    "LogObserver",
+    "ProgressBar",
+    "ResolutionWatch",
+    "SteadyStateStop",
+    "StopObserver",
+]
 
 log = logging.getLogger("electrovesicle")
 
@@ -155,6 +164,38 @@ class ResolutionWatch(StopObserver):
                 self.warned = True
                 log.warning("resolution: %s", reason)
         return None
+
+
+COLLAPSE_REASON = "stopped: the interface thinned to"
+"""Start of the stop reason of :class:`InterfaceCollapseStop` (the width, in um and in b, follows)."""
+
+
+class InterfaceCollapseStop(StopObserver):
+    """Stop when the local interface width on the C = 0 contour falls below ``fraction`` b.
+
+    Every diffuse energy (bending, and above all the field energies, which grow like 1/width and 1/width^2;
+    model.md §13) is derived for the tanh profile of width b. Where the field thins the profile, lowering the
+    energy further by thinning it more, the run no longer describes the membrane of width b: it is stopped with
+    a documented reason instead of following the collapse with ever smaller steps. Rows right after a remesh are
+    skipped (the transfer perturbs the profile for one step).
+
+    Args:
+        b: phase-field width, m.
+        fraction: smallest allowed width in units of b (``phase_field.min_width``; 0 switches the stop off).
+    """
+
+    def __init__(self, b: float, fraction: float) -> None:
+        self.b, self.fraction = b, fraction
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        row = context.history[-1]
+        width = float(row.get("interface_width_min_m", np.nan))
+        if self.fraction <= 0 or row.get("remeshed") or not np.isfinite(width) or width >= self.fraction * self.b:
+            return None
+        return (
+            f"{COLLAPSE_REASON} {width * 1e6:.3g} um = {width / self.b:.2f} b (below phase_field.min_width = "
+            f"{self.fraction:g} b): the profile is no longer the tanh of width b"
+        )
 
 
 class LogObserver:

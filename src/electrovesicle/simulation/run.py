@@ -10,7 +10,14 @@ from ..io.output import RunFolder, prepare_run_dir
 from ..model.config_io import differing_keys, load_config
 from ..model.parameters import Config, ConfigError
 from ..observe.migration import BoxContactStop, SteadyMigrationStop
-from ..observe.observers import CoreWatch, LogObserver, ProgressBar, ResolutionWatch, SteadyStateStop
+from ..observe.observers import (
+    CoreWatch,
+    InterfaceCollapseStop,
+    LogObserver,
+    ProgressBar,
+    ResolutionWatch,
+    SteadyStateStop,
+)
 from ..observe.records import Result
 from .driver import simulate
 
@@ -55,8 +62,9 @@ def run(
     """
     cfg = load_config(config) if isinstance(config, str | Path) else config
     geometry = cfg.geometry
-    observers: list[object] = [  # contact first: a run touching the box is never reported converged
+    observers: list[object] = [  # contact and collapse first: never reported converged
         BoxContactStop(geometry.W / 2, geometry.L / 2, CONTACT_GAP_PER_B * cfg.phase_field.b),
+        InterfaceCollapseStop(cfg.phase_field.b, cfg.phase_field.min_width),
         SteadyStateStop.from_config(cfg),
         SteadyMigrationStop.from_config(cfg),
         LogObserver(),

@@ -1,4 +1,9 @@
-"""Markdown comparison tables: our results beside the paper's (energies in eV, shape classes per level)."""
+"""Markdown comparison tables: the paper's results beside ours on the paper's mesh and ours converged.
+
+Every table has the three columns of a reproduction: what the paper reports, our run on the paper's mesh (its
+setup), and our run on the converged adaptive mesh (``targets.CONVERGED_MESH``). A column that was not run reads
+"-". Below the main table a details table gives every descriptor of each of our runs, one row per run and mesh.
+"""
 
 from __future__ import annotations
 
@@ -8,7 +13,12 @@ from typing import Any
 
 from .targets import EV, Target
 
-__all__ = ["ramp_table", "run_table"]
+__all__ = ["COLUMNS", "ramp_table", "resolution_line", "run_table"]
+
+COLUMNS = ("paper mesh", "converged")
+"""Our two columns, in table order."""
+
+Summaries = Sequence[dict[str, Any]]
 
 
 def _num(value: Any, scale: float = 1.0, digits: int = 4) -> str:
@@ -26,64 +36,133 @@ def _value(summary: dict[str, Any], key: str) -> Any:
 
 
 def _match(ours: str, paper: str | None) -> str:
-    if paper is None:
+    if paper is None or ours == "-":
         return "-"
     return "yes" if ours == paper else "no"
 
 
-def run_table(target: Target, summaries: Sequence[dict[str, Any]]) -> str:
-    """Scalars of the first run against the paper, then one row per run."""
+def _shape(summaries: Summaries | None, i: int) -> str:
+    if summaries is None or i >= len(summaries):
+        return "-"
+    return str(summaries[i].get("shape_class", "-"))
+
+
+def _get(summaries: Summaries | None, i: int) -> dict[str, Any]:
+    return summaries[i] if summaries is not None and i < len(summaries) else {}
+
+
+def _relative_difference(a: Any, b: Any) -> str:
+    try:
+        x, y = float(a), float(b)
+    except (TypeError, ValueError):
+        return "-"
+    return "-" if not (math.isfinite(x) and math.isfinite(y)) or y == 0 else f"{(x / y - 1) * 100:+.2f} %"
+
+
+def resolution_line(name: str, summaries: Summaries | None) -> str:
+    """One line naming a column's mesh: kind, h at the membrane, b, elements (of the first run), remeshes."""
+    if not summaries:
+        return f"- {name}: not run."
+    s = summaries[0]
+    remeshes = sum(int(x.get("remeshes", 0) or 0) for x in summaries)
+    return (
+        f"- {name}: {s.get('mesh_kind', '-')} mesh, h at the membrane {_num(s.get('h_interface_m'), 1e6, 3)} um, "
+        f"b = {_num(s.get('phase_field_b_m'), 1e6, 3)} um, {s.get('elements', '-')} elements, "
+        f"{remeshes} remeshes over {len(summaries)} run(s)."
+    )
+
+
+def _details(labels: Sequence[str], columns: Sequence[Summaries | None]) -> list[str]:
+    """Every descriptor of our runs: one row per run and mesh column."""
+    head = (
+        "| run | mesh | shape | aspect | centroid z (um) | flatness top / bottom | F_bm (eV) | F_fm (eV) "
+        "| F_dm (eV) | dp (Pa) | gamma (uN/m) | width min / max (um) | t (s) | status |"
+    )
+    lines = [head, "|" + "---|" * 14]
+    for i, label in enumerate(labels):
+        for name, summaries in zip(COLUMNS, columns, strict=True):
+            if summaries is None or i >= len(summaries):
+                continue
+            s = summaries[i]
+            lines.append(
+                f"| {label} | {name} | {s.get('shape_class', '-')} | {_num(s.get('aspect_ratio'))} "
+                f"| {_num(s.get('centroid_z_m'), 1e6)} "
+                f"| {_num(s.get('flatness_top'), 1, 3)} / {_num(s.get('flatness_bottom'), 1, 3)} "
+                f"| {_num(s.get('bending_energy_J'), 1 / EV)} | {_num(s.get('flexoelectric_energy_J'), 1 / EV)} "
+                f"| {_num(s.get('membrane_dielectric_energy_J'), 1 / EV)} | {_num(s.get('osmotic_pressure_Pa'))} "
+                f"| {_num(s.get('surface_tension_N_per_m'), 1e6)} "
+                f"| {_num(s.get('interface_width_min_m'), 1e6, 3)} / {_num(s.get('interface_width_max_m'), 1e6, 3)} "
+                f"| {_num(s.get('time'))} | {s.get('status', '-')} |"
+            )
+    return lines if len(lines) > 2 else []
+
+
+def _shapes(labels: Sequence[str], paper: Sequence[str | None], columns: Sequence[Summaries | None]) -> list[str]:
+    """The main table: the paper's class, ours on either mesh, and the aspect ratios with their difference."""
+    head = (
+        "| run | shape: paper | shape: paper mesh | shape: converged | match | aspect: paper mesh "
+        "| aspect: converged | converged / paper mesh |"
+    )
+    lines = [head, "|" + "---|" * 8]
+    for i, (label, stated) in enumerate(zip(labels, paper, strict=True)):
+        ours = [_shape(c, i) for c in columns]
+        aspects = [_get(c, i).get("aspect_ratio") for c in columns]
+        lines.append(
+            f"| {label} | {stated or '-'} | {ours[0]} | {ours[1]} "
+            f"| {' / '.join(_match(o, stated) for o in ours)} | {_num(aspects[0])} | {_num(aspects[1])} "
+            f"| {_relative_difference(aspects[1], aspects[0])} |"
+        )
+    return lines
+
+
+def _matched(paper: Sequence[str | None], summaries: Summaries | None) -> str:
+    if summaries is None:
+        return "-"
+    return str(sum(1 for i, p in enumerate(paper) if p is not None and _shape(summaries, i) == p))
+
+
+def run_table(target: Target, summaries: Summaries | None, converged: Summaries | None = None) -> str:
+    """The paper's scalars beside ours on both meshes, then the shape of every run, then every descriptor."""
+    columns = (summaries, converged)
     lines: list[str] = []
     if target.scalars:
-        lines += ["| quantity | ours | paper | ours / paper |", "|---|---|---|---|"]
+        lines += [
+            "| quantity | paper | paper mesh | converged | paper mesh / paper | converged / paper |",
+            "|---|---|---|---|---|---|",
+        ]
         for scalar in target.scalars:
-            ours = _value(summaries[0], scalar.key)
-            ratio = _num(float(ours) / scalar.paper) if ours is not None and scalar.paper else "-"
-            row = f"| {scalar.label} ({scalar.unit}) | {_num(ours, scalar.scale)} | {_num(scalar.paper, scalar.scale)}"
-            lines.append(f"{row} | {ratio} |")
+            ours = [_value(_get(c, 0), scalar.key) for c in columns]
+            ratios = [_num(float(v) / scalar.paper) if v is not None and scalar.paper else "-" for v in ours]
+            lines.append(
+                f"| {scalar.label} ({scalar.unit}) | {_num(scalar.paper, scalar.scale)} "
+                f"| {_num(ours[0], scalar.scale)} | {_num(ours[1], scalar.scale)} | {ratios[0]} | {ratios[1]} |"
+            )
         lines.append("")
-    head = (
-        "| run | shape (ours) | shape (paper) | match | aspect | centroid z (um) | F_bm (eV) | F_fm (eV) | F_dm (eV) "
-        "| dp (Pa) | gamma (uN/m) | t (s) | status |"
-    )
-    lines += [head, "|" + "---|" * 13]
-    for variant, s in zip(target.variants, summaries, strict=True):
-        ours = str(s.get("shape_class", "-"))
-        lines.append(
-            f"| {variant.label} | {ours} | {variant.paper_class or '-'} | {_match(ours, variant.paper_class)} "
-            f"| {_num(s.get('aspect_ratio'))} | {_num(s.get('centroid_z_m'), 1e6)} "
-            f"| {_num(s.get('bending_energy_J'), 1 / EV)} | {_num(s.get('flexoelectric_energy_J'), 1 / EV)} "
-            f"| {_num(s.get('membrane_dielectric_energy_J'), 1 / EV)} | {_num(s.get('osmotic_pressure_Pa'))} "
-            f"| {_num(s.get('surface_tension_N_per_m'), 1e6)} | {_num(s.get('time'))} | {s.get('status', '-')} |"
-        )
+    labels = [variant.label for variant in target.variants]
+    lines += _shapes(labels, [variant.paper_class for variant in target.variants], columns)
+    lines += ["", *_details(labels, columns)]
+    lines += ["", "Resolution:", *(resolution_line(n, c) for n, c in zip(COLUMNS, columns, strict=True))]
     if target.notes:
         lines += ["", f"Paper: {target.notes}"]
     return "\n".join(lines) + "\n"
 
 
 def ramp_table(
-    target: Target, levels: Sequence[float], summaries: Sequence[dict[str, Any]], classes: Sequence[str | None]
+    target: Target,
+    levels: Sequence[float],
+    summaries: Summaries | None,
+    classes: Sequence[str | None],
+    converged: Summaries | None = None,
 ) -> str:
-    """One row per field level: our shape class beside the paper's, with the shape descriptors."""
-    head = (
-        "| E0 (kV/m) | shape (ours) | shape (paper) | match | aspect | centroid z (um) | flatness top / bottom "
-        "| F_bm (eV) | F_dm (eV) | F_fm (eV) | width min / max (um) | status |"
-    )
-    lines = [head, "|" + "---|" * 12]
-    for E0, s, paper in zip(levels, summaries, classes, strict=False):
-        ours = str(s.get("shape_class", "-"))
-        lines.append(
-            f"| {E0 / 1e3:g} | {ours} | {paper or '-'} | {_match(ours, paper)} | {_num(s.get('aspect_ratio'))} "
-            f"| {_num(s.get('centroid_z_m'), 1e6)} | {_num(s.get('flatness_top'), 1, 3)} / "
-            f"{_num(s.get('flatness_bottom'), 1, 3)} | {_num(s.get('bending_energy_J'), 1 / EV)} "
-            f"| {_num(s.get('membrane_dielectric_energy_J'), 1 / EV)} "
-            f"| {_num(s.get('flexoelectric_energy_J'), 1 / EV)} "
-            f"| {_num(s.get('interface_width_min_m'), 1e6, 3)} / {_num(s.get('interface_width_max_m'), 1e6, 3)} "
-            f"| {s.get('status', '-')} |"
-        )
-    matched = sum(1 for s, p in zip(summaries, classes, strict=False) if p is not None and s.get("shape_class") == p)
-    stated = sum(1 for p in classes[: len(summaries)] if p is not None)
-    lines += ["", f"Shape classes matching the paper: {matched} of {stated} stated levels."]
+    """One row per field level: the paper's shape class beside ours on both meshes, then every descriptor."""
+    columns = (summaries, converged)
+    labels = [f"{E0 / 1e3:g} kV/m" for E0 in levels]
+    lines = _shapes(labels, list(classes[: len(levels)]), columns)
+    stated = sum(1 for p in classes[: len(levels)] if p is not None)
+    matched = " / ".join(_matched(classes, c) for c in columns)
+    lines += ["", f"Shape classes matching the paper (paper mesh / converged): {matched} of {stated} stated levels."]
+    lines += ["", *_details(labels, columns)]
+    lines += ["", "Resolution:", *(resolution_line(n, c) for n, c in zip(COLUMNS, columns, strict=True))]
     if target.notes:
-        lines.append(f"Paper: {target.notes}")
+        lines.append(f"\nPaper: {target.notes}")
     return "\n".join(lines) + "\n"

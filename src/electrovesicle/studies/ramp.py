@@ -7,9 +7,10 @@ after each level), ``ramp.json`` (the levels and the base config, for resume che
 is the same resumable run as ``electrovesicle run``, so an interrupted ramp resumes inside its current level;
 finished levels are skipped.
 
-A ramp ends at the first level that fails or whose vesicle reaches the box (contact, a documented stop of a
-run): the next level would start from a membrane already at the electrode. Contact is a normal end of a
-ramp (:attr:`RampResult.failed` is False); a failed level is not.
+A ramp ends at the first level that fails, whose vesicle reaches the box (contact, a documented stop of a
+run: the next level would start from a membrane already at the electrode), or whose interface thinned below
+``phase_field.min_width`` (the collapse stop). Contact and collapse are normal ends of a ramp
+(:attr:`RampResult.failed` is False); a failed level is not.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from ..io.results import load_run
 from ..model.config_io import config_from_dict, config_to_dict, differing_keys
 from ..model.parameters import Config, ConfigError
 from ..observe.migration import CONTACT_REASON
+from ..observe.observers import COLLAPSE_REASON
 from ..simulation.driver import INTERRUPTED
 from ..simulation.run import run
 
@@ -38,8 +40,9 @@ NOT_RUN = "not run"
 
 
 def ends_ramp(status: str) -> bool:
-    """Whether a level with this run status ends the ramp (a failure, or contact with the box)."""
-    return status.startswith(("failed", CONTACT_REASON))
+    """Whether a level with this run status ends the ramp: a failure, contact with the box, or a collapsed profile
+    (the next level would start from a membrane at the electrode, or from a profile the model no longer holds)."""
+    return status.startswith(("failed", CONTACT_REASON, COLLAPSE_REASON))
 
 
 @dataclass

@@ -1,8 +1,11 @@
 """``electrovesicle reproduce TARGET``: run a paper figure and write its comparison table.
 
-Each target writes ``DIR/<target>/`` with its run or ramp folders, ``<target>.png`` (C maps, C = +1 red,
-C = -1 blue, and phi maps) and ``comparison.md`` (ours beside the paper's, with the ratio, and the wall
-time). ``all`` runs every target and writes ``DIR/comparison.md`` (every table) and ``DIR/timings.json``.
+Each target runs twice: on the paper's mesh (its setup; ``DIR/<target>/ramp`` or ``runs/``) and on the
+converged adaptive mesh (``DIR/<target>/converged/``; ``mesh = "paper"`` or ``"converged"`` runs one of them).
+It writes ``<target>.png`` (the final C = 0 contours of both per level or run, overlaid), ``<target>_maps.png``
+and ``<target>_maps_converged.png`` (C maps, C = +1 red, C = -1 blue, and phi maps) and ``comparison.md``
+(the paper / ours on the paper's mesh / ours converged, each mesh named, and the wall time). ``all`` runs
+every target and writes ``DIR/comparison.md`` (every table) and ``DIR/timings.json``.
 A target whose ``comparison.md`` exists is skipped on ``resume``; an interrupted one continues from its
 checkpoints. The paper's values and classes live in :mod:`electrovesicle.studies.targets`. ``model = "maxwell"``
 reruns the same setups with ``field.model = "maxwell"`` (the cross-model comparison; e11 then has no
@@ -18,18 +21,26 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..io.montage import save_montage
+from ..io.montage import save_contour_overlay, save_montage
 from ..io.output import atomic_write_text, prepare_run_dir, write_json_atomic
 from ..io.results import load_run
 from ..model.config_io import apply_overrides
 from ..model.parameters import Config, ConfigError
 from ..model.presets import PRESETS
 from ..simulation.run import run
-from .comparison import ramp_table, run_table
+from .comparison import COLUMNS, ramp_table, run_table
 from .ramp import NOT_RUN, run_ramp
-from .targets import PAPER_MESH, QUICK_MESH_STUDY, QUICK_OVERRIDES, TARGETS, Target
+from .targets import (
+    CONVERGED_MESH,
+    PAPER_MESH,
+    QUICK_CONVERGED,
+    QUICK_MESH_STUDY,
+    QUICK_OVERRIDES,
+    TARGETS,
+    Target,
+)
 
-__all__ = ["TargetResult", "reproduce", "target_names"]
+__all__ = ["MESH_CHOICES", "TargetResult", "reproduce", "target_names"]
 
 log = logging.getLogger(__name__)
 
@@ -48,14 +59,37 @@ def target_names() -> list[str]:
     return [*TARGETS, "all"]
 
 
+MESH_CHOICES = ("both", "paper", "converged")
+"""``mesh`` of :func:`reproduce`: both columns, or only the paper's mesh, or only the converged adaptive mesh."""
+
+
+@dataclass
+class _Column:
+    """One mesh column of a target: the summaries and folders of its runs (one per level or variant)."""
+
+    summaries: list[dict[str, Any]]
+    folders: list[Path]
+    failed: bool
+    solver_wall_s: float
+
+
 def _config(
-    target: Target, overrides: tuple[str, ...], quick: bool, model: str, quick_mesh: str | None = None
+    target: Target,
+    overrides: tuple[str, ...],
+    quick: bool,
+    model: str,
+    quick_mesh: str | None = None,
+    converged: bool = False,
 ) -> Config:
+    """The target's config on the paper's mesh, or (``converged``) on the adaptive mesh with every mesh key dropped."""
     extra = [*QUICK_OVERRIDES, *target.quick_overrides] if quick else []
     if quick_mesh is not None:
         extra.append(quick_mesh)
-    paper = [*PAPER_MESH, *target.overrides, *overrides, *extra, f"field.model={model}"]
-    return apply_overrides(PRESETS[target.preset], paper)
+    settings = [*PAPER_MESH, *target.overrides, *overrides, *extra, f"field.model={model}"]
+    if converged:
+        settings = [s for s in settings if not s.startswith("mesh.")]
+        settings += [*CONVERGED_MESH, *(QUICK_CONVERGED if quick else ())]
+    return apply_overrides(PRESETS[target.preset], settings)
 
 
 def _slug(label: str) -> str:
@@ -77,38 +111,91 @@ def _solver_wall(summaries: list[dict[str, Any]]) -> float:
     return sum(float(s.get("wall_time_s", 0.0)) for s in summaries)
 
 
-def _reproduce_target(
-    target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str
-) -> tuple[str, bool, float]:
-    """Run one target; return its table, whether a run failed, and the runs' summed solver wall time (s).
+def _ramp_column(
+    target: Target,
+    levels: list[float],
+    out: Path,
+    quick: bool,
+    resume: bool,
+    progress: bool,
+    model: str,
+    converged: bool,
+) -> _Column:
+    ramp_out = out / "ramp"
+    config = _config(target, (), quick, model, converged=converged)
+    ramp_resume = resume and (ramp_out / "ramp.json").is_file()
+    result = run_ramp(config, levels, ramp_out, resume=ramp_resume, overwrite=not ramp_resume, progress=progress)
+    summaries = result.summaries + [{"status": NOT_RUN} for _ in result.not_run]
+    return _Column(summaries, result.run_dirs, result.failed, _solver_wall(result.summaries))
 
-    The solver wall time is each run's own ``wall_time_s``, which a resumed run carries over from its
-    checkpoint, so for a target continued over several invocations it is the total, not this invocation's.
-    """
-    if target.kind == "ramp":
-        levels = [target.levels[0], target.levels[-1]] if quick else list(target.levels)
-        classes = [target.level_classes[0], target.level_classes[-1]] if quick else list(target.level_classes)
-        ramp_out = out / "ramp"
-        config = _config(target, (), quick, model)
-        ramp_resume = resume and (ramp_out / "ramp.json").is_file()
-        result = run_ramp(config, levels, ramp_out, resume=ramp_resume, overwrite=not ramp_resume, progress=progress)
-        shutil.copyfile(ramp_out / "figures" / "montage.png", out / f"{target.name}.png")
-        summaries = result.summaries + [{"status": NOT_RUN} for _ in result.not_run]
-        return ramp_table(target, levels, summaries, classes), result.failed, _solver_wall(result.summaries)
-    summaries, folders, labels = [], [], []
+
+def _run_column(target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str, converged: bool):
+    summaries, folders = [], []
     for i, variant in enumerate(target.variants):
         quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None
         overrides = () if quick_mesh is not None else variant.overrides
         folder = out / "runs" / _slug(variant.label)
-        summaries.append(_run_once(_config(target, overrides, quick, model, quick_mesh), folder, resume, progress))
+        config = _config(target, overrides, quick, model, quick_mesh, converged=converged)
+        summaries.append(_run_once(config, folder, resume, progress))
         folders.append(folder)
-        labels.append(variant.label)
-    save_montage(folders, labels, out / f"{target.name}.png")
-    histories = folders[0] / "figures" / "histories.png"
-    if histories.is_file():  # the paper's panels (b)-(g): energies, A, V, dp, gamma over time
-        shutil.copyfile(histories, out / f"{target.name}_histories.png")
     failed = any(str(s.get("status", "")).startswith("failed") for s in summaries)
-    return run_table(target, summaries), failed, _solver_wall(summaries)
+    return _Column(summaries, folders, failed, _solver_wall(summaries))
+
+
+def _columns_of(target: Target, mesh: str) -> tuple[bool, bool]:
+    """Whether the paper-mesh and the converged column run (the mesh study is a study of the paper's meshes)."""
+    return mesh in ("both", "paper"), mesh in ("both", "converged") and target.name != "mesh-study"
+
+
+def _reproduce_target(
+    target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str, mesh: str = "both"
+) -> tuple[str, bool, float]:
+    """Run one target on the paper's mesh and/or converged; return its table, whether a run failed, and the runs'
+    summed solver wall time (s).
+
+    The paper-mesh runs live in ``out`` (``ramp/`` or ``runs/``), the converged ones in ``out/converged``. The
+    solver wall time is each run's own ``wall_time_s``, which a resumed run carries over from its checkpoint, so
+    for a target continued over several invocations it is the total, not this invocation's.
+    """
+    want = _columns_of(target, mesh)
+    places = (out, out / "converged")
+    if target.kind == "ramp":
+        levels = [target.levels[0], target.levels[-1]] if quick else list(target.levels)
+        classes = [target.level_classes[0], target.level_classes[-1]] if quick else list(target.level_classes)
+        columns = [
+            _ramp_column(target, levels, place, quick, resume, progress, model, converged) if run_it else None
+            for place, run_it, converged in zip(places, want, (False, True), strict=True)
+        ]
+        labels = [f"{E0 / 1e3:g} kV/m" for E0 in levels]
+        paper, converged = (c.summaries if c else None for c in columns)
+        table = ramp_table(target, levels, paper, classes, converged)
+    else:
+        columns = [
+            _run_column(target, place, quick, resume, progress, model, converged) if run_it else None
+            for place, run_it, converged in zip(places, want, (False, True), strict=True)
+        ]
+        labels = [variant.label for variant in target.variants]
+        table = run_table(target, *(c.summaries if c else None for c in columns))
+    _figures(target, out, labels, columns)
+    failed = any(c.failed for c in columns if c is not None)
+    return table, failed, sum(c.solver_wall_s for c in columns if c is not None)
+
+
+def _figures(target: Target, out: Path, labels: list[str], columns: list[_Column | None]) -> None:
+    """``<target>.png``: the C = 0 contours of both columns per level or run; ``<target>_maps*.png``: C and phi maps;
+    ``<target>_histories.png``: the paper's panels (b)-(g) of the first run on the paper mesh."""
+    folders: list[list[Path | None]] = [list(c.folders) if c else [] for c in columns]
+    titles = []
+    for k, label in enumerate(labels):
+        shapes = [str(c.summaries[k].get("shape_class", "-")) if c and k < len(c.summaries) else "-" for c in columns]
+        titles.append(f"{label}: {' / '.join(shapes)}")
+    save_contour_overlay(folders, COLUMNS, titles, out / f"{target.name}.png")
+    for column, suffix in zip(columns, ("", "_converged"), strict=True):
+        if column is not None and column.folders:
+            save_montage(column.folders, labels[: len(column.folders)], out / f"{target.name}_maps{suffix}.png")
+    histories = folders[0][0] / "figures" / "histories.png" if folders[0] and folders[0][0] else None
+    if target.kind == "run" and histories is not None and histories.is_file():
+        shutil.copyfile(histories, out / f"{target.name}_histories.png")
 
 
 def reproduce(
@@ -119,19 +206,23 @@ def reproduce(
     resume: bool = False,
     progress: bool = False,
     model: str = "paper",
+    mesh: str = "both",
 ) -> list[TargetResult]:
     """Run one target (or ``all``) into ``out`` and write the comparison tables.
 
     Args:
         model: ``field.model`` of every run ("paper" or "maxwell").
+        mesh: "both" (the paper's mesh and the converged adaptive mesh), "paper" or "converged".
 
     Raises:
-        ConfigError: unknown target or model, or a non-empty ``out`` without ``overwrite``/``resume``.
+        ConfigError: unknown target, model or mesh, or a non-empty ``out`` without ``overwrite``/``resume``.
     """
     if name not in target_names():
         raise ConfigError(f"reproduce: unknown target {name!r}; allowed: {', '.join(target_names())}")
     if model not in ("paper", "maxwell"):
         raise ConfigError(f"reproduce: model = {model!r}; allowed: paper, maxwell")
+    if mesh not in MESH_CHOICES:
+        raise ConfigError(f"reproduce: mesh = {mesh!r}; allowed: {', '.join(MESH_CHOICES)}")
     if overwrite and resume:
         raise ConfigError("--resume and --overwrite exclude each other")
     out = Path(out)
@@ -149,9 +240,10 @@ def reproduce(
             continue
         folder.mkdir(parents=True, exist_ok=True)
         start = time.perf_counter()
-        table, failed, solver_wall = _reproduce_target(target, folder, quick, resume, progress, model)
+        table, failed, solver_wall = _reproduce_target(target, folder, quick, resume, progress, model, mesh)
         wall = time.perf_counter() - start
-        mode = "quick (coarse mesh, 20 s of flow per run)" if quick else "full resolution"
+        mode = "quick (coarse meshes, 20 s of flow per run)" if quick else "full resolution"
+        mode += f", meshes: {mesh}"
         if model != "paper":
             mode += f", field.model = {model}"
         text = f"## {target.name}: {target.title}\n\n{table}\nWall time: {wall:.0f} s ({mode}).\n"

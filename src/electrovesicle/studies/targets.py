@@ -9,7 +9,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["EV", "PAPER_MESH", "PaperScalar", "QUICK_MESH_STUDY", "QUICK_OVERRIDES", "TARGETS", "Target", "Variant"]
+__all__ = [
+    "CONVERGED_MESH",
+    "EV",
+    "PAPER_MESH",
+    "QUICK_CONVERGED",
+    "PaperScalar",
+    "QUICK_MESH_STUDY",
+    "QUICK_OVERRIDES",
+    "TARGETS",
+    "Target",
+    "Variant",
+]
 
 EV = 1.602176634e-19
 QUICK_OVERRIDES = (
@@ -23,6 +34,11 @@ QUICK_OVERRIDES = (
 """``--quick``: 15 x 30 elements and 20 s of flow per run, so CI runs every target end to end."""
 PAPER_MESH = ("mesh.kind=uniform",)
 """Every target starts from the paper's setup: its uniform mesh of Q2 rectangles (a target may grade it)."""
+CONVERGED_MESH = ("mesh.kind=adaptive",)
+"""The converged column: every ``mesh.*`` setting of the target dropped, the adaptive interface mesh at its default
+resolution (decisions.md, Meshes), the target's own b."""
+QUICK_CONVERGED = ("mesh.h_interface=5.0e-7",)
+"""``--quick`` converged column: h = b/2 at the quick b = 1 um, a smoke test of the column, not a converged run."""
 FIELD_STEPPING = ("time.dt0=1.0", "time.dt_min=1.0e-3")
 """Field targets start each run with 1 s steps and may go down to 1 ms, the stepping their committed results in
 docs/reproduction/ were computed with (the field transients, flexoelectric above all, are faster than the paper's
