@@ -117,6 +117,7 @@ class BDFStepper:
             self.jacobian = JacobianCache(self.form, self.freedofs, solver, policy)
         self._residual = problem.solution.vec.CreateVector()
         self._update = problem.solution.vec.CreateVector()
+        self._trial: tuple[SolverState, float, np.ndarray] | None = None  # the last probe, reused by step
         self.predicted: np.ndarray = np.zeros(0)  # the predictor of the last solve (see _prepare)
 
     @property
@@ -197,8 +198,10 @@ class BDFStepper:
         From a state without history this is an implicit Euler step; the initial-step choice probes with it.
         """
         u, stats = self._guarded_solve(state, dt)
+        self._trial = None
         if u is None or not stats.converged:
             return None, stats
+        self._trial = (state, dt, u)  # the first step is usually the last probe: step() reuses its solve
         return self._relative_max(u - state.u, u), stats
 
     def _advance(self, state: SolverState, dt: float, u: np.ndarray) -> SolverState:
@@ -211,8 +214,16 @@ class BDFStepper:
         return float(np.max(np.abs(self.problem.nodal_C(difference)))) / scale
 
     def step(self, state: SolverState, dt: float) -> StepOutcome:
-        """Advance by dt; the outcome carries the error estimate and the order it is of."""
-        u_full, full = self._guarded_solve(state, dt)
+        """Advance by dt; the outcome carries the error estimate and the order it is of.
+
+        A step from the state and of the size of the last :meth:`trial_change` reuses that probe's solve (the same
+        implicit Euler step; its Newton iterations were counted with the probe).
+        """
+        trial, self._trial = self._trial, None
+        if trial is not None and trial[0] is state and trial[1] == dt:
+            u_full, full = trial[2].copy(), NewtonStats(converged=True)
+        else:
+            u_full, full = self._guarded_solve(state, dt)
         iterations, factorizations = full.iterations, full.factorizations
         if not full.converged or u_full is None:
             return StepOutcome(None, np.inf, False, iterations, factorizations, full.reason)
