@@ -114,7 +114,9 @@ def save_contour_overlay(
         fig.legend(handles, legend_names, loc="outside lower center", ncols=len(handles), fontsize=7, frameon=False)
     for k in range(len(titles), rows * cols):
         axes[k // cols, k % cols].set_axis_off()
-    fig.supxlabel("r (um)", fontsize=8)
-    fig.supylabel("z (um)", fontsize=8)
+    for ax in axes[-1, :]:
+        ax.set_xlabel("r (um)", fontsize=7)
+    for ax in axes[:, 0]:
+        ax.set_ylabel("z (um)", fontsize=7)
     fig.savefig(path, dpi=110)
     plt.close(fig)
