@@ -54,7 +54,7 @@ def test_ramp_table_counts_matching_classes_per_mesh():
     assert "Shape classes matching the paper (paper mesh / converged): 1 / 2 of 2 stated levels." in table
 
 
-def test_converged_column_drops_every_mesh_setting_and_keeps_b():
+def test_converged_column_drops_the_mesh_and_the_pinned_steps_and_keeps_b():
     target = TARGETS["fig8"]
     paper = _config(target, (), quick=False, model="paper")
     converged = _config(target, (), quick=False, model="paper", converged=True)
@@ -63,6 +63,15 @@ def test_converged_column_drops_every_mesh_setting_and_keeps_b():
     assert converged.h_interface == pytest.approx(1.3e-6 / 6)
     assert converged.mesh == load_preset("vesicle").mesh  # every mesh key at the preset's default
     assert _columns_of(TARGETS["mesh-study"], "both") == (True, False)  # the mesh study is of the paper's meshes
+    field = TARGETS["fig4"]  # pins dt0 = 1 s, dt_min = 1 ms on the paper mesh; the converged column steps by default
+    pinned = _config(field, (), quick=True, model="paper")
+    free = _config(field, (), quick=True, model="paper", converged=True)
+    assert (pinned.time.dt0, pinned.time.dt_min) == (1.0, 1e-3)
+    assert (free.time.dt0, free.time.dt_min) == (
+        load_preset("cell-case2").time.dt0,
+        load_preset("cell-case2").time.dt_min,
+    )
+    assert free.time.t_end == pinned.time.t_end == 20.0
 
 
 def test_bad_target_is_one_line_exit_2(tmp_path, capsys):

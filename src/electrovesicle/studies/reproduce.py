@@ -31,6 +31,7 @@ from ..simulation.run import run
 from .comparison import COLUMNS, ramp_table, run_table
 from .ramp import NOT_RUN, run_ramp
 from .targets import (
+    CONVERGED_DROPS,
     CONVERGED_MESH,
     PAPER_MESH,
     QUICK_CONVERGED,
@@ -81,13 +82,14 @@ def _config(
     quick_mesh: str | None = None,
     converged: bool = False,
 ) -> Config:
-    """The target's config on the paper's mesh, or (``converged``) on the adaptive mesh with every mesh key dropped."""
+    """The target's config on the paper's mesh, or (``converged``) on the adaptive mesh: every mesh key and the pinned
+    first and smallest steps dropped, so the converged column is what the package's defaults give."""
     extra = [*QUICK_OVERRIDES, *target.quick_overrides] if quick else []
     if quick_mesh is not None:
         extra.append(quick_mesh)
     settings = [*PAPER_MESH, *target.overrides, *overrides, *extra, f"field.model={model}"]
     if converged:
-        settings = [s for s in settings if not s.startswith("mesh.")]
+        settings = [s for s in settings if not s.startswith(CONVERGED_DROPS)]
         settings += [*CONVERGED_MESH, *(QUICK_CONVERGED if quick else ())]
     return apply_overrides(PRESETS[target.preset], settings)
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 __all__ = [
+    "CONVERGED_DROPS",
     "CONVERGED_MESH",
     "EV",
     "PAPER_MESH",
@@ -35,8 +36,12 @@ QUICK_OVERRIDES = (
 PAPER_MESH = ("mesh.kind=uniform",)
 """Every target starts from the paper's setup: its uniform mesh of Q2 rectangles (a target may grade it)."""
 CONVERGED_MESH = ("mesh.kind=adaptive",)
-"""The converged column: every ``mesh.*`` setting of the target dropped, the adaptive interface mesh at its default
-resolution (decisions.md, Meshes), the target's own b."""
+"""The converged column: the adaptive interface mesh at its default resolution (decisions.md, Meshes), the
+target's own b."""
+CONVERGED_DROPS = ("mesh.", "time.dt0=", "time.dt_min=")
+"""Settings the converged column drops from the target's (and ``--quick``'s) overrides: the paper-mesh geometry, and
+the pinned first and smallest steps (:data:`FIELD_STEPPING`, kept for the committed paper-mesh tables), so the
+column runs with the package's default stepping, which follows a collapsing profile down to its stop."""
 QUICK_CONVERGED = ("mesh.h_interface=5.0e-7",)
 """``--quick`` converged column: h = b/2 at the quick b = 1 um, a smoke test of the column, not a converged run."""
 FIELD_STEPPING = ("time.dt0=1.0", "time.dt_min=1.0e-3")
