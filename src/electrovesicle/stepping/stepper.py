@@ -220,6 +220,7 @@ class BDFStepper:
         implicit Euler step; its Newton iterations were counted with the probe).
         """
         trial, self._trial = self._trial, None
+        u_full: np.ndarray | None
         if trial is not None and trial[0] is state and trial[1] == dt:
             u_full, full = trial[2].copy(), NewtonStats(converged=True)
         else:

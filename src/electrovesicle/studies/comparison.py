@@ -64,11 +64,12 @@ def resolution_line(name: str, summaries: Summaries | None) -> str:
     if not summaries:
         return f"- {name}: not run."
     s = summaries[0]
-    remeshes = sum(int(x.get("remeshes", 0) or 0) for x in summaries)
+    ran = [x for x in summaries if "elements" in x]  # a ramp's levels after its end were not run
+    remeshes = sum(int(x.get("remeshes", 0) or 0) for x in ran)
     return (
         f"- {name}: {s.get('mesh_kind', '-')} mesh, h at the membrane {_num(s.get('h_interface_m'), 1e6, 3)} um, "
         f"b = {_num(s.get('phase_field_b_m'), 1e6, 3)} um, {s.get('elements', '-')} elements, "
-        f"{remeshes} remeshes over {len(summaries)} run(s)."
+        f"{remeshes} remeshes over {len(ran)} run(s)."
     )
 
 

@@ -131,7 +131,9 @@ def _ramp_column(
     return _Column(summaries, result.run_dirs, result.failed, _solver_wall(result.summaries))
 
 
-def _run_column(target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str, converged: bool):
+def _run_column(
+    target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str, converged: bool
+) -> _Column:
     summaries, folders = [], []
     for i, variant in enumerate(target.variants):
         quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None
