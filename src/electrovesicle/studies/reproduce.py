@@ -27,6 +27,7 @@ from ..io.results import load_run
 from ..model.config_io import apply_overrides
 from ..model.parameters import Config, ConfigError
 from ..model.presets import PRESETS
+from ..observe.observers import COLLAPSE_REASON
 from ..simulation.run import run
 from .comparison import COLUMNS, ramp_table, run_table
 from .ramp import NOT_RUN, run_ramp
@@ -185,14 +186,20 @@ def _reproduce_target(
     return table, failed, sum(c.solver_wall_s for c in columns if c is not None)
 
 
+def _panel_shape(column: _Column | None, k: int) -> str:
+    """A run's class for a figure title, marked when its profile collapsed ("-": not run)."""
+    if column is None or k >= len(column.summaries) or "shape_class" not in column.summaries[k]:
+        return "-"
+    summary = column.summaries[k]
+    collapsed = str(summary.get("status", "")).startswith(COLLAPSE_REASON)
+    return f"{summary['shape_class']}{' (collapsed)' if collapsed else ''}"
+
+
 def _figures(target: Target, out: Path, labels: list[str], columns: list[_Column | None]) -> None:
     """``<target>.png``: the C = 0 contours of both columns per level or run; ``<target>_maps*.png``: C and phi maps;
     ``<target>_histories.png``: the paper's panels (b)-(g) of the first run on the paper mesh."""
     folders: list[list[Path | None]] = [list(c.folders) if c else [] for c in columns]
-    titles = []
-    for k, label in enumerate(labels):
-        shapes = [str(c.summaries[k].get("shape_class", "-")) if c and k < len(c.summaries) else "-" for c in columns]
-        titles.append(f"{label}: {' / '.join(shapes)}")
+    titles = [f"{label}: {' / '.join(_panel_shape(c, k) for c in columns)}" for k, label in enumerate(labels)]
     save_contour_overlay(folders, COLUMNS, titles, out / f"{target.name}.png")
     for column, suffix in zip(columns, ("", "_converged"), strict=True):
         if column is not None and column.folders:
