@@ -173,10 +173,10 @@ COLLAPSE_REASON = "stopped: the interface thinned to"
 class InterfaceCollapseStop(StopObserver):
     """Stop when the local interface width on the C = 0 contour falls below ``fraction`` b.
 
-    Every diffuse energy (bending, and above all the field energies, which grow like 1/width and 1/width^2;
-    model.md §13) is derived for the tanh profile of width b. Where the field thins the profile, lowering the
-    energy further by thinning it more, the run no longer describes the membrane of width b: it is stopped with
-    a documented reason instead of following the collapse with ever smaller steps. Rows right after a remesh are
+    Every diffuse energy is derived for the tanh profile of width b. The membrane dielectric energy per area grows
+    like 1/w^3 as the local width w falls, and above the collapse voltage it outgrows the bending energy's
+    resistance (model.md §15): the run then no longer describes the membrane of width b and is stopped with a
+    documented reason instead of following the collapse with ever smaller steps. Rows right after a remesh are
     skipped (the transfer perturbs the profile for one step).
 
     Args:
