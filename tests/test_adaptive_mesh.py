@@ -57,12 +57,14 @@ def test_nodal_transfer_reproduces_quadratics_exactly():
     assert np.allclose(nodes.values(nodes.dofs(np.arange(len(moved), dtype=float))), np.arange(len(moved)))
 
 
-def test_ten_remeshes_hold_area_and_volume():
+def test_ten_remeshes_hold_area_and_volume_and_bending_energy():
     """Each remesh restores the volume and area functionals of every level exactly (round-off), while C moves by
-    the interpolation error only (far below time.rtol = 1e-3)."""
+    the interpolation error only (far below time.rtol = 1e-3), and F_bm by the mesh-to-mesh discretization
+    difference: C moves through its profile argument artanh C (interpolating C itself raised F_bm by 3-6 % here)."""
     problem = _problem()
     u = problem.initial_state()
     area, volume = problem.functionals(u).area, problem.functionals(u).volume
+    bending = problem.functionals(u).bending_energy
     vertices0 = np.array([v.point for v in problem.mesh.vertices])
     C0 = problem.nodal_C(u).copy()
     for k in range(10):
@@ -70,12 +72,13 @@ def test_ten_remeshes_hold_area_and_volume():
         problem, (u,) = remesh(problem, [u], contour)
         f = problem.functionals(u)
         assert f.area == pytest.approx(area, rel=1e-12) and f.volume == pytest.approx(volume, rel=1e-12)
+        assert f.bending_energy == pytest.approx(bending, rel=2e-3)  # b/2 elements: measured <= 5.9e-4
     back = PhaseFieldProblem(problem.config)  # the first mesh again
     np.testing.assert_array_equal(np.array([v.point for v in back.mesh.vertices]), vertices0)
     nodes = nodal_p2(back.scalar_space)
     problem.set_solution(u)
     C = evaluate([problem.solution.components[0]], problem.mesh, nodes.points)[0][: back.mesh.nv]
-    assert np.max(np.abs(C - C0)) < 1e-2  # ten interpolations of C on b/2 elements: measured 3.9e-3
+    assert np.max(np.abs(C - C0)) < 1e-2  # ten transfers of C on b/2 elements: measured 3.0e-3
 
 
 def test_residual_is_the_energy_gradient_on_triangles():
@@ -124,8 +127,11 @@ class _Interrupt:
 
 
 @pytest.fixture(scope="module")
-def moving_run():
-    return simulate(apply_overrides(load_preset("cell-case1"), MOVING))
+def moving_run(tmp_path_factory):
+    """The uninterrupted reference, checkpointing every step as the interrupted runs do: a checkpoint drops the
+    kept factorization (io/checkpoint.py), which changes the Newton path within its tolerance."""
+    config = apply_overrides(load_preset("cell-case1"), [*MOVING, "output.checkpoint_every=1"])
+    return simulate(config, [Checkpointer(tmp_path_factory.mktemp("moving"), 1)])
 
 
 @pytest.mark.slow

@@ -2,7 +2,8 @@
 
 :func:`remesh` builds a :class:`~electrovesicle.fem.problem.PhaseFieldProblem` on an
 :class:`~electrovesicle.fem.interface_mesh.InterfaceMesh` around a given contour and moves solution vectors
-onto it (:mod:`electrovesicle.fem.transfer`): every H1 field by nodal P2 interpolation, each level's volume
+onto it (:mod:`electrovesicle.fem.transfer`): C through its profile argument artanh C, every other H1 field
+as it is, by nodal P2 interpolation, each level's volume
 and area functionals restored to their values on the old mesh, the multipliers copied. The current state's P
 (and S) are then the discrete projections of its C (eq 32), so the state is consistent on the new mesh, and
 the constraint targets (V_0, A_0) are the old problem's: a remesh never changes what the flow holds.
@@ -15,7 +16,7 @@ import numpy as np
 
 from .interface_mesh import InterfaceMesh
 from .problem import PhaseFieldProblem
-from .transfer import evaluate, nodal_p2, restore_constraints
+from .transfer import NodalP2, evaluate, nodal_p2, profile_argument, profile_from_argument, restore_constraints
 
 __all__ = ["remesh", "transfer_C", "transfer_vectors"]
 
@@ -31,9 +32,19 @@ def _h1_blocks(problem: PhaseFieldProblem) -> list[int]:
     return blocks
 
 
+def _profile_fields(space: ng.FESpace, nodes: NodalP2, C: np.ndarray) -> list[ng.GridFunction]:
+    """P2 fields on ``space`` interpolating the profile argument of the C dofs and its remainder."""
+    fields = []
+    for values in profile_argument(nodes.values(C)):
+        gf = ng.GridFunction(space)
+        gf.vec.FV().NumPy()[:] = nodes.dofs(values)
+        fields.append(gf)
+    return fields
+
+
 def transfer_vectors(old: PhaseFieldProblem, new: PhaseFieldProblem, vectors: list[np.ndarray]) -> list[np.ndarray]:
     """Solution vectors of ``old`` moved onto ``new`` (same config, another mesh), constraints restored."""
-    nodes = nodal_p2(new.scalar_space)
+    nodes, old_nodes = nodal_p2(new.scalar_space), nodal_p2(old.scalar_space)
     old_blocks, new_blocks = _h1_blocks(old), _h1_blocks(new)
     n_old, n_new = old.n_scalar, new.n_scalar
     fields: list[ng.CoefficientFunction] = []
@@ -44,15 +55,19 @@ def transfer_vectors(old: PhaseFieldProblem, new: PhaseFieldProblem, vectors: li
         gf.vec.FV().NumPy()[:] = u
         holders.append(gf)
         components = gf.components
-        fields += [components[i] for i in range(len(components)) if i not in (2, 3)]
+        fields += _profile_fields(old.scalar_space, old_nodes, u[:n_old])
+        fields += [components[i] for i in range(1, len(components)) if i not in (2, 3)]
         f = old.functionals_of_C(u)
         held.append((f[0], f[1]))
     values = evaluate(fields, old.mesh, nodes.points)
-    dofs = nodes.dofs(values)
+    stride = len(old_blocks) + 1  # psi and the remainder in place of C
+    for level in range(len(vectors)):
+        values[level * stride + 1] = profile_from_argument(values[level * stride], values[level * stride + 1])
+    dofs = nodes.dofs(np.delete(values, np.arange(len(vectors)) * stride, axis=0))
     fixed = ~np.array(new.scalar_space.FreeDofs(), dtype=bool)
     one = new.outer_value()
     out = []
-    per = len(old_blocks)
+    per = len(old_blocks)  # H1 fields per level
     for level, u in enumerate(vectors):
         v = np.zeros(new.space.ndof)
         for j, offset in enumerate(new_blocks):
@@ -71,9 +86,13 @@ def transfer_vectors(old: PhaseFieldProblem, new: PhaseFieldProblem, vectors: li
 def transfer_C(old: PhaseFieldProblem, new: PhaseFieldProblem, u: np.ndarray) -> np.ndarray:
     """The C dofs of ``old``'s solution vector u interpolated onto ``new``'s triangle mesh, box values exact."""
     nodes = nodal_p2(new.scalar_space)
-    gf = ng.GridFunction(old.space)
-    gf.vec.FV().NumPy()[:] = u[: old.space.ndof]
-    C = nodes.dofs(evaluate([gf.components[0]], old.mesh, nodes.points))[0]
+    if isinstance(old.layout, InterfaceMesh):
+        fields = _profile_fields(old.scalar_space, nodal_p2(old.scalar_space), u[: old.n_scalar])
+        C = nodes.dofs(profile_from_argument(*evaluate(fields, old.mesh, nodes.points)))
+    else:  # a Q2 box mesh: C itself (a one-off start, not a repeated transfer)
+        gf = ng.GridFunction(old.space)
+        gf.vec.FV().NumPy()[:] = u[: old.space.ndof]
+        C = nodes.dofs(evaluate([gf.components[0]], old.mesh, nodes.points))[0]
     fixed = ~np.array(new.scalar_space.FreeDofs(), dtype=bool)
     C[fixed] = new.outer_value()[fixed]
     return C

@@ -6,6 +6,15 @@ edge bubble's midpoint value. So one vectorized point location of the new mesh's
 evaluation of all fields there moves every level of a state (C, P, phi, S of the current state and the BDF
 history) at once; 10-30x faster than ``GridFunction.Set`` across meshes, which locates every integration point.
 
+C itself is not what is interpolated. Across the interface C is a tanh of width b, so a P2 interpolant of C errs by
+~(h/b)^3 between nodes, and re-sampling it at new nodes turns that error into nodal noise whose discrete Laplacian
+(in P, eq 32) is amplified by 1/h^2: one transfer at b/6 raised the sphere's F_bm by 1.5 %. The profile's argument
+psi = artanh C (C = tanh psi) is instead nearly linear across the interface (psi = d / (sqrt2 b) for the tanh
+profile of eq 20, whatever the shape; a thinned profile only changes its slope), so its interpolant errs by
+~h^3 / (b R^2). The transfer therefore builds the old mesh's P2 interpolant of psi from the old nodal values of C,
+evaluates it at the new nodes and takes tanh. Where |C| is within CLIP of 1 psi is clipped, and the remainder
+C - tanh(psi) (zero except there) is interpolated as it is.
+
 The interpolation moves the volume functional by ~1e-6 and the area functional by ~1e-4 relative. Both are held
 by the flow (eq 28), so each transferred level gets them back exactly: C + s (1 - C^2) + e C (1 - C^2), with the
 two scalars solved from the (linear) volume and (quadratic) area conditions. (1 - C^2) changes the volume and
@@ -21,7 +30,15 @@ import numpy as np
 
 from . import forms
 
-__all__ = ["NodalP2", "nodal_p2", "restore_constraints"]
+__all__ = ["NodalP2", "nodal_p2", "profile_argument", "profile_from_argument", "restore_constraints"]
+
+CLIP = 1e-3
+"""psi is clipped where |C| > 1 - CLIP (psi > 3.8, beyond ~5.4 b from the contour), and the tail moves as the
+remainder. Further out the discrete C is no tanh: 1 - |C| is discretization noise and artanh of it is erratic, so
+interpolating it there put C errors of ~1e-4 in the far field, and the next steps' error estimate shrank dt 20x
+after every remesh (b = 1 um, b/6). The clip's kinks in psi and in the remainder cancel to first order.
+Measured at b/6 (ten remeshes of the Case I sphere, b = 0.5 um): F_bm drifts by <= 1.5e-4 at CLIP = 1e-3,
+<= 9e-5 at 1e-4 (which costs three more steps after a remesh), 2.3e-2 when C itself is interpolated."""
 
 CORRECTION_ITERATIONS = 8
 """Newton iterations on the two correction scalars (the conditions are at most quadratic: 2-3 suffice)."""
@@ -69,6 +86,17 @@ def nodal_p2(space: ng.FESpace) -> NodalP2:
     beta = float(probe(mesh(float(mid[0]), float(mid[1]))))
     points = np.concatenate([vertices, 0.5 * (vertices[edges[:, 0]] + vertices[edges[:, 1]])])
     return NodalP2(points, edges, nv, beta)
+
+
+def profile_argument(C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Nodal values of C split into the profile argument psi = artanh C (clipped) and the remainder C - tanh psi."""
+    psi = np.arctanh(np.clip(C, -1.0 + CLIP, 1.0 - CLIP))
+    return psi, C - np.tanh(psi)
+
+
+def profile_from_argument(psi: np.ndarray, remainder: np.ndarray) -> np.ndarray:
+    """Nodal values of C from its profile argument and remainder (the inverse of :func:`profile_argument`)."""
+    return np.tanh(psi) + remainder
 
 
 def evaluate(fields: list[ng.CoefficientFunction], mesh: ng.Mesh, points: np.ndarray) -> np.ndarray:

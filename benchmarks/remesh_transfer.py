@@ -1,0 +1,74 @@
+"""What a remesh keeps and costs: ten remeshes of a preset's initial state, without time stepping.
+
+Usage: python benchmarks/remesh_transfer.py [PRESET] [--b B] [--per-b N] [--rounds 10] [--set k=v ...]
+
+Each round meshes around the current C = 0 contour shifted by 0.013 um + (0, -0.05, 0, +0.05 um cycling), so that
+netgen builds a new mesh, and moves the state onto it (fem/remesh.py). Prints per round F_bm, area and volume
+relative to the start, and the seconds spent meshing (netgen and the problem's spaces and forms) and moving the
+state. Then the floor: F_bm of the *analytic* initial state on six such meshes, relative to the first mesh's (no
+transfer can do better than two discretizations of one state agree). docs/validation.md §19.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from electrovesicle.fem.interface_mesh import InterfaceMesh
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.fem.remesh import transfer_vectors
+from electrovesicle.model.config_io import apply_overrides, load_preset
+from electrovesicle.observe.observables import observe
+
+
+def _moved(layout: InterfaceMesh, contour: np.ndarray) -> InterfaceMesh:
+    return InterfaceMesh(layout.half_width, layout.half_height, layout.h_interface, layout.band, layout.h_far, contour)
+
+
+def _shift(k: int) -> np.ndarray:
+    return np.array([0.0, 0.05 * (k % 3 - 1) + 0.013])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("preset", nargs="?", default="cell-case1")
+    parser.add_argument("--b", type=float, default=5e-7)
+    parser.add_argument("--per-b", type=float, default=6.0)
+    parser.add_argument("--rounds", type=int, default=10)
+    parser.add_argument("--set", action="append", default=[])
+    args = parser.parse_args()
+    overrides = [f"phase_field.b={args.b}", f"mesh.h_interface={args.b / args.per_b}", *args.set]
+    config = apply_overrides(load_preset(args.preset), ["mesh.kind=adaptive", *overrides])
+    problem = PhaseFieldProblem(config)
+    u = problem.initial_state()
+    start = problem.functionals(u)
+    print(f"{args.preset}, b = {args.b:g} m, adaptive b/{args.per_b:g}: {problem.space.ndof} unknowns")
+    print("| round | F_bm rel | area rel | volume rel | mesh s | transfer s |")
+    print("|---|---|---|---|---|---|")
+    for k in range(args.rounds):
+        contour = observe(problem, u).contour / problem.scales.length + _shift(k)
+        began = time.perf_counter()
+        new = PhaseFieldProblem(config, _moved(problem.layout, contour))
+        new.target_volume, new.target_area = problem.target_volume, problem.target_area
+        meshed = time.perf_counter()
+        (u,) = transfer_vectors(problem, new, [u])
+        moved = time.perf_counter()
+        problem = new
+        f = problem.functionals(u)
+        print(
+            f"| {k + 1} | {f.bending_energy / start.bending_energy - 1:+.2e} | {f.area / start.area - 1:+.1e} "
+            f"| {f.volume / start.volume - 1:+.1e} | {meshed - began:.2f} | {moved - meshed:.2f} |"
+        )
+    first = PhaseFieldProblem(config)
+    reference = first.functionals(first.initial_state()).bending_energy
+    floor = []
+    for k in range(6):
+        other = PhaseFieldProblem(config, _moved(first.layout, first.layout.contour + (k + 1) * _shift(k)))
+        floor.append(other.functionals(other.initial_state()).bending_energy / reference - 1)
+    print("floor: F_bm of the analytic state on six other meshes, rel:", " ".join(f"{x:+.1e}" for x in floor))
+
+
+if __name__ == "__main__":
+    main()
