@@ -11,10 +11,12 @@ BDF coefficient ``rate`` (a Parameter) and the history GridFunction before each 
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Any
 
 import ngsolve as ng
 import numpy as np
+from ngsolve.krylovspace import CGSolver
 
 from ..model.initial import sphere_distance, spheroid_axes, spheroid_distance, tanh_profile
 from ..model.parameters import Config
@@ -27,6 +29,7 @@ from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .observation import Observation
 from .potential_coupling import PotentialCoupling
 from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
+from .transfer import NodalP2, nodal_p2
 
 CF = Any  # an ngsolve CoefficientFunction (or a float)
 
@@ -34,6 +37,9 @@ __all__ = ["MeshLayout", "PhaseFieldProblem", "default_layout", "initial_contour
 
 MeshLayout = BoxMesh | InterfaceMesh
 """What a problem's mesh is built from (both have ``build``, ``sample_axes``, ``fine_edge_z``, ``kind``)."""
+MASS_CG_TOL = 1e-18
+"""Residual reduction of the L2(r) projections on triangle meshes (reached: the mass matrix is well conditioned)."""
+MASS_CG_MAXITER = 500
 CONTOUR_PROBE_EDGES = 300
 """Intervals along r (twice as many along z) of the grid on which the initial shape's C = 0 contour is traced."""
 
@@ -186,6 +192,11 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self.target_area = self.integrate(forms.area_density(ng.grad(C_cf), self.nd.b) * self.r)
         return u
 
+    @cached_property
+    def p2_nodes(self) -> NodalP2:
+        """The scalar space's vertices and edge midpoints (triangle meshes only): a remesh's source and target."""
+        return nodal_p2(self.scalar_space)
+
     def outer_value(self) -> np.ndarray:
         """Dof vector of C = 1 in the scalar space (its Dirichlet dofs are C's box values, paper §5.1)."""
         one = ng.GridFunction(self.scalar_space)
@@ -224,10 +235,14 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         integrand = source * q if flux is None else source * q - flux * ng.grad(q)
         rhs = ng.LinearForm(integrand * self.r * self.dx).Assemble()
         out = rhs.vec.CreateVector()
-        # the mass matrix is SPD: sparse Cholesky factors the triangle meshes' 3x faster than UMFPACK; the box
-        # meshes keep UMFPACK, so their results stay those of earlier versions to the bit
-        solver = "sparsecholesky" if isinstance(self.layout, InterfaceMesh) else "umfpack"
-        out.data = mass.mat.Inverse(self.scalar_space.FreeDofs(), inverse=solver) * rhs.vec
+        free = self.scalar_space.FreeDofs()
+        if isinstance(self.layout, InterfaceMesh):
+            # a mass matrix is spectrally equivalent to its diagonal: Jacobi-CG reaches round-off (5e-14 from the
+            # sparse Cholesky solve) in ~140 iterations, 0.12 s against 0.34 s at 158 k unknowns (after a remesh)
+            inverse = CGSolver(mass.mat, mass.mat.CreateSmoother(free), tol=MASS_CG_TOL, maxiter=MASS_CG_MAXITER)
+            out.data = inverse * rhs.vec
+        else:  # the box meshes keep UMFPACK, so their results stay those of earlier versions to the bit
+            out.data = mass.mat.Inverse(free, inverse="umfpack") * rhs.vec
         return out
 
     def project_P(self, C: ng.GridFunction) -> ng.BaseVector:

@@ -16,7 +16,7 @@ import numpy as np
 
 from .interface_mesh import InterfaceMesh
 from .problem import PhaseFieldProblem
-from .transfer import NodalP2, evaluate, nodal_p2, profile_argument, profile_from_argument, restore_constraints
+from .transfer import NodalP2, evaluate, profile_argument, profile_from_argument, restore_constraints
 
 __all__ = ["remesh", "transfer_C", "transfer_vectors"]
 
@@ -44,7 +44,7 @@ def _profile_fields(space: ng.FESpace, nodes: NodalP2, C: np.ndarray) -> list[ng
 
 def transfer_vectors(old: PhaseFieldProblem, new: PhaseFieldProblem, vectors: list[np.ndarray]) -> list[np.ndarray]:
     """Solution vectors of ``old`` moved onto ``new`` (same config, another mesh), constraints restored."""
-    nodes, old_nodes = nodal_p2(new.scalar_space), nodal_p2(old.scalar_space)
+    nodes, old_nodes = new.p2_nodes, old.p2_nodes
     old_blocks, new_blocks = _h1_blocks(old), _h1_blocks(new)
     n_old, n_new = old.n_scalar, new.n_scalar
     fields: list[ng.CoefficientFunction] = []
@@ -85,9 +85,9 @@ def transfer_vectors(old: PhaseFieldProblem, new: PhaseFieldProblem, vectors: li
 
 def transfer_C(old: PhaseFieldProblem, new: PhaseFieldProblem, u: np.ndarray) -> np.ndarray:
     """The C dofs of ``old``'s solution vector u interpolated onto ``new``'s triangle mesh, box values exact."""
-    nodes = nodal_p2(new.scalar_space)
+    nodes = new.p2_nodes
     if isinstance(old.layout, InterfaceMesh):
-        fields = _profile_fields(old.scalar_space, nodal_p2(old.scalar_space), u[: old.n_scalar])
+        fields = _profile_fields(old.scalar_space, old.p2_nodes, u[: old.n_scalar])
         C = nodes.dofs(profile_from_argument(*evaluate(fields, old.mesh, nodes.points)))
     else:  # a Q2 box mesh: C itself (a one-off start, not a repeated transfer)
         gf = ng.GridFunction(old.space)
