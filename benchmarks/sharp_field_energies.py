@@ -94,7 +94,7 @@ def diffuse_table(config: Config, cases: list[tuple[float, float, str, float]]) 
         v = 1.0 if shape == "sphere" else 0.95
         spheroid = spheroid_of(config, shape, v, z0)
         core = max(spheroid.a, abs(z0) + spheroid.c) + 5.0 * b  # the diffuse layer inside the core of edge h
-        overrides = [f"phase_field.b={b}", f"mesh.h={h}", "mesh.h_far=3e-6", f"mesh.core={core}"]
+        overrides = [f"phase_field.b={b}", "mesh.kind=graded", f"mesh.h={h}", "mesh.h_far=3e-6", f"mesh.core={core}"]
         overrides += [f"initial.shape={shape}", f"initial.reduced_volume={v}", f"initial.z0={z0}"]
         at_b = apply_overrides(config, overrides)
         problem = PhaseFieldProblem(at_b)

@@ -29,7 +29,7 @@ from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .observation import Observation
 from .potential_coupling import PotentialCoupling
 from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
-from .transfer import NodalP2, nodal_p2
+from .transfer import NodalP2, P2Locator, nodal_p2, p2_locator
 
 CF = Any  # an ngsolve CoefficientFunction (or a float)
 
@@ -196,6 +196,11 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
     def p2_nodes(self) -> NodalP2:
         """The scalar space's vertices and edge midpoints (triangle meshes only): a remesh's source and target."""
         return nodal_p2(self.scalar_space)
+
+    @cached_property
+    def p2_locator(self) -> P2Locator:
+        """Evaluation of the scalar space's fields at any points, from their nodal values (a remesh's source)."""
+        return p2_locator(self.scalar_space, self.p2_nodes)
 
     def outer_value(self) -> np.ndarray:
         """Dof vector of C = 1 in the scalar space (its Dirichlet dofs are C's box values, paper §5.1)."""

@@ -3,8 +3,8 @@
 :func:`remesh` builds a :class:`~electrovesicle.fem.problem.PhaseFieldProblem` on an
 :class:`~electrovesicle.fem.interface_mesh.InterfaceMesh` around a given contour and moves solution vectors
 onto it (:mod:`electrovesicle.fem.transfer`): C through its profile argument artanh C, every other H1 field
-as it is, by nodal P2 interpolation, each level's volume
-and area functionals restored to their values on the old mesh, the multipliers copied. The current state's P
+as it is, by nodal P2 interpolation at the new mesh's nodes; each level's volume and area functionals restored
+to their values on the old mesh, the multipliers copied. The current state's P
 (and S) are then the discrete projections of its C (eq 32), so the state is consistent on the new mesh, and
 the constraint targets (V_0, A_0) are the old problem's: a remesh never changes what the flow holds.
 """
@@ -16,7 +16,7 @@ import numpy as np
 
 from .interface_mesh import InterfaceMesh
 from .problem import PhaseFieldProblem
-from .transfer import NodalP2, evaluate, profile_argument, profile_from_argument, restore_constraints
+from .transfer import evaluate, profile_argument, profile_from_argument, restore_constraints
 
 __all__ = ["remesh", "transfer_C", "transfer_vectors"]
 
@@ -32,51 +32,38 @@ def _h1_blocks(problem: PhaseFieldProblem) -> list[int]:
     return blocks
 
 
-def _profile_fields(space: ng.FESpace, nodes: NodalP2, C: np.ndarray) -> list[ng.GridFunction]:
-    """P2 fields on ``space`` interpolating the profile argument of the C dofs and its remainder."""
-    fields = []
-    for values in profile_argument(nodes.values(C)):
-        gf = ng.GridFunction(space)
-        gf.vec.FV().NumPy()[:] = nodes.dofs(values)
-        fields.append(gf)
-    return fields
+def _nodal_fields(old: PhaseFieldProblem, u: np.ndarray) -> np.ndarray:
+    """Nodal values of the H1 fields of u on ``old``'s mesh: C's profile argument and remainder, then P, phi, S."""
+    values = [old.p2_nodes.values(u[offset : offset + old.n_scalar]) for offset in _h1_blocks(old)]
+    return np.stack([*profile_argument(values[0]), *values[1:]])
+
+
+def _moved_C(old: PhaseFieldProblem, C: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Values at ``points`` of the C dofs of ``old``, through the profile argument (transfer.py)."""
+    psi, remainder = old.p2_locator.evaluate(np.stack(profile_argument(old.p2_nodes.values(C))), points)
+    return profile_from_argument(psi, remainder)
 
 
 def transfer_vectors(old: PhaseFieldProblem, new: PhaseFieldProblem, vectors: list[np.ndarray]) -> list[np.ndarray]:
     """Solution vectors of ``old`` moved onto ``new`` (same config, another mesh), constraints restored."""
-    nodes, old_nodes = new.p2_nodes, old.p2_nodes
-    old_blocks, new_blocks = _h1_blocks(old), _h1_blocks(new)
+    nodes = new.p2_nodes
+    new_blocks = _h1_blocks(new)
     n_old, n_new = old.n_scalar, new.n_scalar
-    fields: list[ng.CoefficientFunction] = []
-    held: list[tuple[float, float]] = []
-    holders = []
-    for u in vectors:
-        gf = ng.GridFunction(old.space)
-        gf.vec.FV().NumPy()[:] = u
-        holders.append(gf)
-        components = gf.components
-        fields += _profile_fields(old.scalar_space, old_nodes, u[:n_old])
-        fields += [components[i] for i in range(1, len(components)) if i not in (2, 3)]
-        f = old.functionals_of_C(u)
-        held.append((f[0], f[1]))
-    values = evaluate(fields, old.mesh, nodes.points)
-    stride = len(old_blocks) + 1  # psi and the remainder in place of C
-    for level in range(len(vectors)):
-        values[level * stride + 1] = profile_from_argument(values[level * stride], values[level * stride + 1])
-    dofs = nodes.dofs(np.delete(values, np.arange(len(vectors)) * stride, axis=0))
+    per = len(new_blocks) + 1  # nodal fields per vector: psi, remainder, P, phi, S
+    moved = old.p2_locator.evaluate(np.concatenate([_nodal_fields(old, u) for u in vectors]), nodes.points)
     fixed = ~np.array(new.scalar_space.FreeDofs(), dtype=bool)
     one = new.outer_value()
     out = []
-    per = len(old_blocks)  # H1 fields per level
     for level, u in enumerate(vectors):
+        psi, remainder, *others = moved[level * per : (level + 1) * per]
         v = np.zeros(new.space.ndof)
-        for j, offset in enumerate(new_blocks):
-            v[offset : offset + n_new] = dofs[level * per + j]
+        for offset, values in zip(new_blocks, [profile_from_argument(psi, remainder), *others], strict=True):
+            v[offset : offset + n_new] = nodes.dofs(values)
         v[2 * n_new : 2 * n_new + 2] = u[2 * n_old : 2 * n_old + 2]  # dp, gamma
         C = v[:n_new]
         C[fixed] = one[fixed]  # the box values of C and P exactly (paper §5.1)
         v[n_new : 2 * n_new][fixed] = 0.0
-        volume, area = held[level]
+        volume, area = old.functionals_of_C(u)
         v[:n_new] = restore_constraints(C, nodes, new.scalar_space, volume, area, new.nd.b, new.integrate_many)
         out.append(v)
     out[0] = new.consistent_state(out[0])
@@ -87,8 +74,7 @@ def transfer_C(old: PhaseFieldProblem, new: PhaseFieldProblem, u: np.ndarray) ->
     """The C dofs of ``old``'s solution vector u interpolated onto ``new``'s triangle mesh, box values exact."""
     nodes = new.p2_nodes
     if isinstance(old.layout, InterfaceMesh):
-        fields = _profile_fields(old.scalar_space, old.p2_nodes, u[: old.n_scalar])
-        C = nodes.dofs(profile_from_argument(*evaluate(fields, old.mesh, nodes.points)))
+        C = nodes.dofs(_moved_C(old, u[: old.n_scalar], nodes.points))
     else:  # a Q2 box mesh: C itself (a one-off start, not a repeated transfer)
         gf = ng.GridFunction(old.space)
         gf.vec.FV().NumPy()[:] = u[: old.space.ndof]

@@ -27,10 +27,19 @@ from dataclasses import dataclass
 
 import ngsolve as ng
 import numpy as np
+from scipy.spatial import cKDTree
 
 from . import forms
 
-__all__ = ["NodalP2", "nodal_p2", "profile_argument", "profile_from_argument", "restore_constraints"]
+__all__ = [
+    "NodalP2",
+    "P2Locator",
+    "nodal_p2",
+    "p2_locator",
+    "profile_argument",
+    "profile_from_argument",
+    "restore_constraints",
+]
 
 CLIP = 1e-3
 """psi is clipped where |C| > 1 - CLIP (psi > 3.8, beyond ~5.4 b from the contour), and the tail moves as the
@@ -39,6 +48,11 @@ interpolating it there put C errors of ~1e-4 in the far field, and the next step
 after every remesh (b = 1 um, b/6). The clip's kinks in psi and in the remainder cancel to first order.
 Measured at b/6 (ten remeshes of the Case I sphere, b = 0.5 um): F_bm drifts by <= 1.5e-4 at CLIP = 1e-3,
 <= 9e-5 at 1e-4 (which costs three more steps after a remesh), 2.3e-2 when C itself is interpolated."""
+
+CANDIDATES = (4, 16)
+"""Elements (nearest centroids) tried per point, then for the points in none of them, before NGSolve's search."""
+INSIDE_TOL = 1e-10
+"""A point is in a triangle if its barycentric coordinates are >= -INSIDE_TOL (points on edges and vertices)."""
 
 CORRECTION_ITERATIONS = 8
 """Newton iterations on the two correction scalars (the conditions are at most quadratic: 2-3 suffice)."""
@@ -86,6 +100,87 @@ def nodal_p2(space: ng.FESpace) -> NodalP2:
     beta = float(probe(mesh(float(mid[0]), float(mid[1]))))
     points = np.concatenate([vertices, 0.5 * (vertices[edges[:, 0]] + vertices[edges[:, 1]])])
     return NodalP2(points, edges, nv, beta)
+
+
+@dataclass(frozen=True)
+class P2Locator:
+    """Evaluation of P2 fields, given by their nodal values, at arbitrary points of a straight-sided triangle mesh.
+
+    NGSolve's point search costs ~8 us per point (0.43 s for the 55 k nodes of a b/6 mesh); here the candidate
+    triangles are the nearest centroids (a k-d tree), the barycentric coordinates are computed for all of them at
+    once, and the P2 Lagrange basis sum_i f_i l_i (2 l_i - 1) + sum_(a<b) 4 f_ab l_a l_b is evaluated in numpy.
+    Points in none of the candidates (rare; near strongly graded elements) go to NGSolve's search.
+    """
+
+    space: ng.FESpace
+    nodes: NodalP2
+    vertices: np.ndarray  # (ne, 3) vertex numbers
+    pair_nodes: np.ndarray  # (ne, 3) node numbers (n_vertices + edge) of the local pairs (0, 1), (1, 2), (0, 2)
+    origin: np.ndarray  # (ne, 2) first corner
+    inverse: np.ndarray  # (ne, 2, 2) maps x - origin to (l1, l2)
+    tree: cKDTree
+
+    def _barycentric(self, points: np.ndarray, elements: np.ndarray) -> np.ndarray:
+        """Barycentric coordinates (n, k, 3) of points (n, 2) in each of their k candidate elements (n, k)."""
+        dx = points[:, None, 0] - self.origin[elements, 0]
+        dy = points[:, None, 1] - self.origin[elements, 1]
+        inv = self.inverse[elements]
+        l1 = inv[..., 0, 0] * dx + inv[..., 0, 1] * dy
+        l2 = inv[..., 1, 0] * dx + inv[..., 1, 1] * dy
+        return np.stack([1.0 - l1 - l2, l1, l2], axis=-1)
+
+    def _locate(self, points: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Element, barycentric coordinates and whether it contains the point, best of k nearest centroids."""
+        _, candidates = self.tree.query(points, k=k)
+        lam = self._barycentric(points, candidates)
+        worst = lam.min(axis=-1)
+        best = np.argmax(worst, axis=1)
+        rows = np.arange(len(points))
+        return candidates[rows, best], lam[rows, best], worst[rows, best] >= -INSIDE_TOL
+
+    def evaluate(self, nodal: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Values (m, n) at points (n, 2) of the m P2 fields with nodal values ``nodal`` (m, n_nodes)."""
+        element, lam, found = self._locate(points, CANDIDATES[0])
+        if not found.all():  # a wider search for the few points outside their nearest centroids' triangles
+            retry = np.flatnonzero(~found)
+            element[retry], lam[retry], found[retry] = self._locate(points[retry], CANDIDATES[1])
+        f_v = nodal[:, self.vertices[element]]  # (m, n, 3)
+        f_e = nodal[:, self.pair_nodes[element]]
+        l0, l1, l2 = lam[:, 0], lam[:, 1], lam[:, 2]
+        out = (f_v * (lam * (2.0 * lam - 1.0))).sum(axis=-1)
+        out += 4.0 * (f_e[..., 0] * l0 * l1 + f_e[..., 1] * l1 * l2 + f_e[..., 2] * l0 * l2)
+        if not found.all():
+            out[:, ~found] = self._searched(nodal, points[~found])
+        return out
+
+    def _searched(self, nodal: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """The same values by NGSolve's point search (the fallback), one P2 GridFunction per field."""
+        located = self.space.mesh(points[:, 0].copy(), points[:, 1].copy())
+        gf = ng.GridFunction(self.space)
+        out = np.empty((len(nodal), len(points)))
+        for i, values in enumerate(nodal):
+            gf.vec.FV().NumPy()[:] = self.nodes.dofs(values)
+            out[i] = np.asarray(gf(located)).reshape(len(points))
+        return out
+
+
+def p2_locator(space: ng.FESpace, nodes: NodalP2) -> P2Locator:
+    """The :class:`P2Locator` of ``space`` (order-2 H1 on a triangle mesh) with nodes ``nodes``."""
+    vertices = space.mesh.ngmesh.Elements2D().NumPy()["nodes"].astype(np.int64) - 1  # (ne, 3), netgen is 1-based
+    nv = nodes.n_vertices
+    keys = np.sort(nodes.edges, axis=1) @ np.array([nv, 1])
+    order = np.argsort(keys)
+    pair_nodes = np.empty_like(vertices)
+    for k, (a, b) in enumerate(((0, 1), (1, 2), (0, 2))):
+        wanted = np.sort(vertices[:, [a, b]], axis=1) @ np.array([nv, 1])
+        at = order[np.searchsorted(keys, wanted, sorter=order)]
+        if not np.array_equal(keys[at], wanted):
+            raise ValueError("a triangle's edge is not among the space's edges")
+        pair_nodes[:, k] = nv + at
+    corners = nodes.points[vertices]  # (ne, 3, 2)
+    frame = np.stack([corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]], axis=-1)  # edge vectors as columns
+    tree = cKDTree(corners.mean(axis=1))
+    return P2Locator(space, nodes, vertices, pair_nodes, corners[:, 0], np.linalg.inv(frame), tree)
 
 
 def profile_argument(C: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
