@@ -57,6 +57,22 @@ def test_nodal_transfer_reproduces_quadratics_exactly():
     assert np.allclose(nodes.values(nodes.dofs(np.arange(len(moved), dtype=float))), np.arange(len(moved)))
 
 
+def test_the_locator_evaluates_p2_fields_as_ngsolve_does():
+    """The k-d tree locator and numpy P2 basis give NGSolve's values at random points, nodes and box edges."""
+    problem = _problem()
+    u = problem.initial_state()
+    n, nodes = problem.n_scalar, problem.p2_nodes
+    layout = problem.layout
+    rng = np.random.default_rng(5)
+    inside = rng.uniform([0.0, -layout.half_height], [layout.half_width, layout.half_height], size=(3000, 2))
+    edge = np.column_stack([np.full(50, layout.half_width), np.linspace(-layout.half_height, layout.half_height, 50)])
+    points = np.concatenate([inside, nodes.points[::7], edge])
+    problem.set_solution(u)
+    expected = evaluate([problem.solution.components[0], problem.solution.components[1]], problem.mesh, points)
+    nodal = np.stack([nodes.values(u[:n]), nodes.values(u[n : 2 * n])])
+    assert np.max(np.abs(problem.p2_locator.evaluate(nodal, points) - expected)) < 1e-12  # measured 7e-16
+
+
 def test_ten_remeshes_hold_area_and_volume_and_bending_energy():
     """Each remesh restores the volume and area functionals of every level exactly (round-off), while C moves by
     the interpolation error only (far below time.rtol = 1e-3), and F_bm by the mesh-to-mesh discretization
