@@ -245,3 +245,22 @@ def test_a_task_that_dies_is_recorded_and_the_sweep_goes_on(tmp_path, monkeypatc
     assert result.failed == ["media.sigma_i=1.2"]
     assert result.outcomes["media.sigma_i=1.2"].reason == "error: RuntimeError: worker lost (injected)"
     assert [r["status"] for r in rows(tmp_path / "out")] == ["finished", "failed"]
+
+
+def test_a_collapsed_point_is_marked_not_classed():
+    """A run ended by the collapse stop has no converged shape: the diagram marks it apart from the classes."""
+    import matplotlib.pyplot as plt
+
+    from electrovesicle.observe.observers import COLLAPSE_REASON
+    from electrovesicle.studies.diagram import plot_diagram
+
+    def row(E0, reason, shape, aspect):
+        return {"field.E0": E0, "media.sigma_i": 0.3, "status": "finished", "reason": reason,
+                "shape_class": shape, "aspect_ratio": aspect}  # fmt: skip
+
+    rows = [row(0.0, "equilibrium", "sphere", 1.0), row(1e4, "equilibrium", "prolate", 1.2)]
+    rows.append(row(3e4, f"{COLLAPSE_REASON} 0.2 um = 0.40 b", "oblate", 0.5))
+    ax = plot_diagram(rows, "field.E0", "media.sigma_i")
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    plt.close(ax.figure)
+    assert labels == ["prolate", "sphere", "collapsed"]  # no "oblate": the collapsed run's class is not drawn

@@ -3,7 +3,8 @@
 ``plot_diagram(sweep_folder, x, y)`` reads ``sweep.csv``; any two of its columns can be the axes (grid keys,
 or summary keys such as ``E0_V_per_m``). For a sweep of ramps (``mode = "ramp"``) each point shows its
 final level, except with ``field.E0`` as an axis: then every level of every ramp is a point of its own.
-Points whose run failed are grey crosses; points not run yet are left out.
+Points whose run failed are grey crosses; points whose membrane profile collapsed (the collapse stop, model.md §15)
+are hollow red triangles, since their shape is no converged result; points not run yet are left out.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from matplotlib.lines import Line2D
 from ..model.config_io import _did_you_mean
 from ..model.declare import toml_key
 from ..model.parameters import SECTIONS, ConfigError
+from ..observe.observers import COLLAPSE_REASON
 
 __all__ = ["MARKERS", "axis_label", "load_table", "plot_diagram", "save_diagram"]
 
@@ -59,7 +61,8 @@ def _ramp_levels(folder: Path, row: dict[str, Any]) -> list[dict[str, Any]]:
     rows = []
     for level in _read_csv(path):
         failed = str(level.get("status", "")).startswith("failed")
-        rows.append({**row, **level, "field.E0": level["E0_V_per_m"], "status": "failed" if failed else "finished"})
+        status = "failed" if failed else "finished"
+        rows.append({**row, **level, "field.E0": level["E0_V_per_m"], "status": status, "reason": level.get("status")})
     return rows
 
 
@@ -114,8 +117,8 @@ def plot_diagram(
     """Draw the morphology diagram of a sweep.
 
     Args:
-        source: a sweep folder, or rows like those of ``sweep.csv`` (``status``, ``shape_class``, ``aspect_ratio``
-            and the two axis keys).
+        source: a sweep folder, or rows like those of ``sweep.csv`` (``status``, ``reason``, ``shape_class``,
+            ``aspect_ratio`` and the two axis keys).
         x: the column on the horizontal axis, e.g. ``field.E0`` (SI units, as in ``sweep.csv``).
         y: the column on the vertical axis, e.g. ``media.sigma_i``.
         ax: axes to draw on (default a new figure).
@@ -137,7 +140,8 @@ def plot_diagram(
         raise ConfigError("diagram: no finished or failed point to draw yet")
     xs, ys = _column(rows, x), _column(rows, y)
     aspect = np.array([_number(row.get("aspect_ratio")) for row in rows])
-    ok = np.array([row["status"] == "finished" for row in rows])
+    collapsed = np.array([str(row.get("reason") or "").startswith(COLLAPSE_REASON) for row in rows])
+    ok = np.array([row["status"] == "finished" for row in rows]) & ~collapsed
     classes = [str(row.get("shape_class") or "") for row in rows]
     if ax is None:
         _, ax = plt.subplots(figsize=(6.4, 4.8))
@@ -152,8 +156,12 @@ def plot_diagram(
         marker = MARKERS.get(name, "*")
         ax.scatter(xs[pick], ys[pick], c=aspect[pick], cmap=cmap, norm=norm, marker=marker, s=90, edgecolors="k")
         handles.append(Line2D([], [], marker=marker, ls="", color="0.5", markeredgecolor="k", label=name))
-    if (~ok).any():
-        ax.scatter(xs[~ok], ys[~ok], marker="x", color="0.4", s=70)
+    if collapsed.any():
+        ax.scatter(xs[collapsed], ys[collapsed], marker="^", facecolors="none", edgecolors="tab:red", s=90)
+        handles.append(Line2D([], [], marker="^", ls="", color="none", markeredgecolor="tab:red", label="collapsed"))
+    failed = ~ok & ~collapsed
+    if failed.any():
+        ax.scatter(xs[failed], ys[failed], marker="x", color="0.4", s=70)
         handles.append(Line2D([], [], marker="x", ls="", color="0.4", label="failed"))
     mappable = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     bar = ax.figure.colorbar(mappable, ax=ax, label="aspect ratio (z-extent / diameter)")
