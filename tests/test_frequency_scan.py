@@ -102,15 +102,16 @@ def test_static_scan_crosses_the_transition_on_a_coarse_mesh(tmp_path):
 
 @pytest.mark.slow
 def test_static_scan_reproduces_the_validation_table(tmp_path):
-    """validation.md §12 (h = b = 0.75 um): aspect ratios at 100 kHz and 1 MHz for both conductivity orders, against
-    the table's 1.0433, 0.9889 (sigma_i < sigma_o) and 1.0441, 1.0522 (swapped), given to 4 decimals; the
-    field-free equilibrium is 0.99910. Measured (2026-12-15): 1.043295, 0.988862, 1.044100, 1.052201 and 0.999097,
-    largest difference 3.8e-5 (the table's rounding); thresholds 1.5e-4 and 1e-5. Prolate below, oblate above f_c
-    for sigma_i < sigma_o."""
+    """validation.md §12 (h = b = 0.75 um, normal traction only): aspect ratios at 100 kHz and 1 MHz for both
+    conductivity orders, against the table's 1.0433, 0.9889 (sigma_i < sigma_o) and 1.0441, 1.0522 (swapped),
+    given to 4 decimals; the field-free equilibrium is 0.99910. Measured (2026-12-15): 1.043295, 0.988862,
+    1.044100, 1.052201 and 0.999097, largest difference 3.8e-5 (the table's rounding); thresholds 1.5e-4 and 1e-5.
+    Prolate below, oblate above f_c for sigma_i < sigma_o."""
     free = _field_free_aspect(7.5e-7)
     assert free == pytest.approx(0.99910, abs=1e-5)
-    cell = _static_scan(tmp_path, "cell", "1e5:1e6:2", 7.5e-7)
-    swapped = _static_scan(tmp_path, "swapped", "1e5:1e6:2", 7.5e-7, SWAPPED)
+    normal_only = ["field.tangential_stress=ignore"]  # the table's mechanics (0.10 and before)
+    cell = _static_scan(tmp_path, "cell", "1e5:1e6:2", 7.5e-7, normal_only)
+    swapped = _static_scan(tmp_path, "swapped", "1e5:1e6:2", 7.5e-7, [*SWAPPED, *normal_only])
     np.testing.assert_allclose(cell, [1.0433, 0.9889], atol=1.5e-4)
     np.testing.assert_allclose(swapped, [1.0441, 1.0522], atol=1.5e-4)
     assert cell[0] > free > cell[1] and free < swapped[0] < swapped[1]

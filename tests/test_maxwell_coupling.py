@@ -48,6 +48,36 @@ def test_maxwell_mode_has_no_potential_unknown_and_a_nonzero_traction():
     assert top.traction[0] > top.traction[len(top.traction) // 2]
 
 
+QUICK_ADAPTIVE = ["mesh.kind=adaptive", "phase_field.b=1e-6", "mesh.h_interface=2.5e-7", "mesh.band=3"]
+
+
+def test_the_tension_pull_on_the_initial_sphere():
+    """At 500 kHz (Cell set) the tangential traction's balancing tension turns the sphere's prolate P2 pull into an
+    oblate one (sharp: +0.0025 Pa without, -0.0121 Pa with it at 10 kV/m); "ignore" applies the normal traction
+    bit for bit; the curvature fitted to P across the layer is 2/R (measured: mean +0.57 %, spread 0.82 % at b/4)."""
+    from electrovesicle.fem.maxwell_stress import legendre_amplitudes
+
+    applied = {}
+    for mode in ("ignore", "tension"):
+        overrides = [*QUICK_ADAPTIVE, "field.model=maxwell", "field.frequency=5e5", f"field.tangential_stress={mode}"]
+        problem = PhaseFieldProblem(apply_overrides(load_preset("cell-case2"), overrides))
+        u = problem.initial_state()
+        coupling = problem.maxwell
+        assert coupling is not None
+        coupling.update(u)
+        assert coupling.last is not None and coupling.applied is not None
+        points, _, _ = coupling.contour(u)
+        theta = np.arctan2(points[:, 0], points[:, 1])
+        applied[mode] = legendre_amplitudes(theta, coupling.applied)[1]
+        if mode == "ignore":
+            assert np.array_equal(coupling.applied, coupling.last.traction) and coupling.curvature is None
+        else:
+            assert coupling.curvature is not None
+            assert np.mean(coupling.curvature) == pytest.approx(0.2, rel=0.015)
+            assert np.std(coupling.curvature) < 0.05 * 0.2
+    assert applied["ignore"] > 0.0 > applied["tension"]
+
+
 WEAK = [
     "mesh.kind=uniform",
     "mesh.h=7.5e-7",  # h = b: the COARSE mesh (h = 2b) has an oblate field-free equilibrium (aspect 0.936)
@@ -98,6 +128,32 @@ def test_weak_field_deformation_against_small_deformation_theory():
     u2 = _p2_shape_amplitude(problem, eq.u) - u2_rest
     assert 0.01 < u2_theory < 0.05  # weak: a few % deformation
     assert abs(u2 / u2_theory - 1) < 0.12, (u2, u2_theory, t2)
+
+
+@pytest.mark.slow
+def test_weak_ac_deformation_with_the_tension_against_small_deformation_theory():
+    """At 500 kHz, 1 kV/m the normal traction alone pulls prolate, with the balancing tension oblate; the flow's
+    equilibrium follows (V10.1) with the traction it feels (validation.md §10). Measured: u2 = -0.01449 against
+    -0.01410 (+2.8 %) with the tension, +0.00867 against +0.00809 (+7.2 %) without."""
+    from electrovesicle.fem.maxwell_stress import legendre_amplitudes
+    from electrovesicle.stepping.equilibrium import solve_equilibrium
+
+    base = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), WEAK))
+    u2_rest = _p2_shape_amplitude(base, solve_equilibrium(base, base.initial_state()).u)
+    k, R, gamma = 1e-19, 1e-5, 1e-8
+    ratio = {}
+    for mode in ("ignore", "tension"):
+        overrides = [*WEAK, "field.E0=1000", "field.frequency=5e5", f"field.tangential_stress={mode}"]
+        problem = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), overrides))
+        eq = solve_equilibrium(problem, problem.initial_state())
+        coupling = problem.maxwell
+        assert eq.converged and coupling is not None and coupling.applied is not None
+        points, _, _ = coupling.contour(eq.u)
+        t2 = legendre_amplitudes(np.arctan2(points[:, 0], points[:, 1]), coupling.applied)[1]
+        u2 = _p2_shape_amplitude(problem, eq.u) - u2_rest
+        ratio[mode] = u2 / (t2 * R**3 / (k * 4 * (6 + gamma * R**2 / k)))
+        assert (u2 > 0.005) if mode == "ignore" else (u2 < -0.005), (mode, u2)
+    assert abs(ratio["tension"] - 1) < 0.07 and abs(ratio["ignore"] - 1) < 0.15, ratio
 
 
 def test_direct_equilibrium_is_a_fixed_point_of_the_flow():

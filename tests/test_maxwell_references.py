@@ -111,3 +111,28 @@ def test_no_transition_for_a_conducting_interior():
     swapped = LeakyMedia(1.2, 0.3, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
     assert all(three_layer_t2(swapped.with_frequency(f)) > 0 for f in np.logspace(4, 7, 31))
     assert np.isnan(sharp_transition_frequency(R, swapped, f_max=1e7))
+
+
+@pytest.mark.parametrize("ratio", [0.1, 0.25, 0.5])
+def test_the_transition_with_tension_is_vlahovskas(ratio):
+    """With the tension that balances the tangential traction (model.md §12.5), t2 = 0 at Vlahovska et al.'s
+    (2009) omega_c = sigma_i / (R Cm sqrt((1 - x)(3 + x))) in the limit Gm -> 0, omega eps << sigma. Measured
+    +0.27 %, +0.32 %, +0.53 % at x = 0.1, 0.25, 0.5 with Gm = 2e-4 S/m^2 (the rest is omega eps / sigma): tolerance
+    1.5 %; with the Cell set's Gm +0.8 %, +0.6 %, +0.7 %. Without the tension the root is (V9.1), 1.6-1.7x higher."""
+    media = LeakyMedia(1.2 * ratio, 1.2, 6.4e-10, 6.4e-10, 1e-12, 4.4e-11, 5e-9)
+    closed = 1.2 * ratio / (R * media.capacitance * np.sqrt((1 - ratio) * (3 + ratio))) / (2 * np.pi)
+    assert sharp_transition_frequency(R, media, tension=True) == pytest.approx(closed, rel=0.015)
+    assert sharp_transition_frequency(R, media) > 1.5 * closed
+
+
+def test_the_tension_variation_of_a_p2_shear_on_a_sphere():
+    """tau = T sin cos on a sphere: d(delta gamma)/(R d theta) = -tau gives delta gamma = (R T / 3) P2 + const,
+    and the constant makes the area mean zero."""
+    from electrovesicle.fem.maxwell_stress import tension_variation
+
+    theta = np.linspace(0.0, np.pi, 2001)
+    shear, radius = 0.7, 1e-5
+    gamma = tension_variation(shear * np.sin(theta) * np.cos(theta), radius * theta, radius * np.sin(theta))
+    p2 = 0.5 * (3 * np.cos(theta) ** 2 - 1)
+    assert np.max(np.abs(gamma - radius * shear / 3 * p2)) < 1e-6 * radius * shear
+    assert abs(np.trapezoid(gamma * np.sin(theta), theta)) < 1e-9 * radius * shear

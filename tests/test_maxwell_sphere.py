@@ -16,7 +16,12 @@ from test_maxwell_references import three_layer, three_layer_t2, three_layer_tra
 from test_potential import graded_nodes
 
 from electrovesicle.fem.maxwell_potential import LeakyMedia, MaxwellPotentialSolver, sharp_sphere_coefficients
-from electrovesicle.fem.maxwell_stress import interface_traction, legendre_amplitudes, sharp_transition_frequency
+from electrovesicle.fem.maxwell_stress import (
+    interface_traction,
+    legendre_amplitudes,
+    sharp_transition_frequency,
+    tension_variation,
+)
 from electrovesicle.model.initial import sphere_distance, tanh_profile
 
 CELL = LeakyMedia(0.3, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
@@ -90,6 +95,39 @@ def test_sphere_traction_p2_against_leaky_dielectric_theory(solutions, frequency
     assert abs(_richardson(values) / t2_sharp - 1) < T2_TOLERANCE[frequency], (values, t2_sharp)
 
 
+def _with_tension(faces, theta):
+    """The normal traction plus the pull -(2/R) delta gamma of the tension balancing the tangential traction."""
+    radius = R * 1e-6
+    gamma = tension_variation(faces.tangential, radius * theta, radius * np.sin(theta))
+    return faces.traction - 2.0 / radius * gamma
+
+
+def _three_layer_t2_with_tension(media):
+    """three_layer_t2 plus the P2 pull of the balancing tension, with the three-layer A and D (model.md eq M11)."""
+    A, D, _ = three_layer(media)
+    c = 0.25 if media.omega > 0 else 0.5
+    shear = np.real(media.eps_o * (1 - 2 * D) * np.conj(1 + D) - media.eps_i * abs(A) ** 2)
+    return three_layer_t2(media, E0 * 1e6, R * 1e-6) + 2 * c * (E0 * 1e6) ** 2 * 2 / 3 * shear
+
+
+# Richardson b -> 0 of the P2 traction with the tension's pull against the three-layer value, measured (2026-12-18)
+# +0.08 %, +0.68 %, -0.66 %, +0.22 % of the DC t2 at DC, 100 kHz, 500 kHz, 2 MHz: tolerances about 2-3x these.
+TENSION_T2_TOLERANCE = {0.0: 0.003, 1e5: 0.015, 5e5: 0.015, 2e6: 0.006}
+
+
+@pytest.mark.parametrize("frequency", FREQUENCIES)
+def test_sphere_traction_with_tension_against_theory(solutions, frequency):
+    """With field.tangential_stress = "tension" the flow feels t_n - (div n) delta gamma; its P2 part tends to the
+    sharp t2 - (2/3) tau-hat as b -> 0 (relative to the DC t2, since it crosses 0 near 350 kHz)."""
+    theta = np.linspace(0.0, np.pi, 181)
+    reference = _three_layer_t2_with_tension(CELL.with_frequency(frequency))
+    scale = abs(three_layer_t2(CELL, E0 * 1e6, R * 1e-6))
+    values = {b: legendre_amplitudes(theta, _with_tension(solutions[b, frequency][2], theta))[1] for b in WIDTHS}
+    errors = [abs(values[b] - reference) / scale for b in WIDTHS]
+    assert errors[1] < errors[0]
+    assert abs(_richardson(values) - reference) / scale < TENSION_T2_TOLERANCE[frequency], (values, reference)
+
+
 def test_sphere_traction_is_up_down_symmetric(solutions):
     """The traction is even in cos(theta) (the field reverses, the stress does not).
 
@@ -100,24 +138,25 @@ def test_sphere_traction_is_up_down_symmetric(solutions):
         assert np.max(np.abs(t - t[::-1])) < 1e-11 * np.max(np.abs(t))
 
 
-def _diffuse_t2(mesh, b, media):
+def _diffuse_t2(mesh, b, media, tension=False):
     theta = np.linspace(0.0, np.pi, 181)
     points = np.c_[R * np.sin(theta), R * np.cos(theta)]
     normals = np.c_[np.sin(theta), np.cos(theta)]
     C = ng.GridFunction(ng.H1(mesh, order=2))
     C.Set(tanh_profile(sphere_distance(R, 0.0), b))
     phi = MaxwellPotentialSolver(mesh, HALF, media, b).solve(C, E0)
-    return legendre_amplitudes(theta, interface_traction(phi, mesh, points, normals, R * theta, b, media).traction)[1]
+    faces = interface_traction(phi, mesh, points, normals, R * theta, b, media)
+    return legendre_amplitudes(theta, _with_tension(faces, theta) if tension else faces.traction)[1]
 
 
-def diffuse_transition_frequency(b, media, guess):
+def diffuse_transition_frequency(b, media, guess, tension=False):
     """Root of the diffuse t2(f) by the secant method in log f (h = b mesh), from guess / 1.25 and guess * 1.25."""
     mesh = graded_mesh(b, 11.0 + 6 * b)
     x = [np.log(guess / 1.25), np.log(guess * 1.25)]
-    y = [_diffuse_t2(mesh, b, media.with_frequency(float(np.exp(v)))) for v in x]
+    y = [_diffuse_t2(mesh, b, media.with_frequency(float(np.exp(v))), tension) for v in x]
     for _ in range(3):
         x.append(x[-1] - y[-1] * (x[-1] - x[-2]) / (y[-1] - y[-2]))
-        y.append(_diffuse_t2(mesh, b, media.with_frequency(float(np.exp(x[-1])))))
+        y.append(_diffuse_t2(mesh, b, media.with_frequency(float(np.exp(x[-1]))), tension))
     assert abs(y[-1]) < 1e-3 * abs(y[0])
     return float(np.exp(x[-1]))
 
@@ -139,6 +178,18 @@ def test_prolate_oblate_transition_frequency_against_theory(ratio):
     extrapolated = 2 * roots[WIDTHS[1]] - roots[WIDTHS[0]]
     assert abs(roots[WIDTHS[1]] / reference - 1) < abs(roots[WIDTHS[0]] / reference - 1)
     assert abs(extrapolated / reference - 1) < 0.015, (roots, reference)
+
+
+def test_the_transition_with_tension_tends_to_the_sharp_one():
+    """With the tension's pull the diffuse root tends to the sharp root with tension (349.5 kHz at x = 0.25, within
+    0.6 % of Vlahovska et al.'s closed form, test_maxwell_references.py) as b -> 0. Measured (2026-12-18): 344.5 and
+    345.5 kHz at b = 0.5 and 0.25 um (-1.44 %, -1.15 %), Richardson 346.5 kHz (-0.85 %): tolerance 1.5 %."""
+    media = LeakyMedia(0.3, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
+    f_sharp = sharp_transition_frequency(R * 1e-6, media, tension=True)
+    roots = {b: diffuse_transition_frequency(b, media, f_sharp, tension=True) for b in WIDTHS}
+    extrapolated = 2 * roots[WIDTHS[1]] - roots[WIDTHS[0]]
+    assert abs(roots[WIDTHS[1]] / f_sharp - 1) < abs(roots[WIDTHS[0]] / f_sharp - 1)
+    assert abs(extrapolated / f_sharp - 1) < 0.015, (roots, f_sharp)
 
 
 def test_membrane_charging_time_is_reproduced(solutions):

@@ -11,6 +11,12 @@ p_in - p_out = t_n. t_n lives on the C = 0 contour and is extended to the mesh c
 (projection onto the contour polyline, linear interpolation); it is refreshed from the current state after every
 accepted step (lagged by one step). gamma and dp remain the Lagrange multipliers of area and volume; the paper's
 F_dm and F_fm are not used in this mode.
+
+With ``field.tangential_stress = "tension"`` (the default) the membrane is inextensible: the tangential traction
+tau_t is balanced by a tension variation, d(delta gamma)/ds = -tau_t (zero mean: the mean tension is the area
+multiplier), whose pull on the curved membrane, -(div n) delta gamma, is added to t_n (docs/model.md §12.5).
+div n = kappa_1 + kappa_2 at the contour is the model's own, fitted to P across the layer (eq 32 on the tanh
+profile: P = (3k/4)(1 - C^2)(div n - c0)), so no second derivative of the contour is taken.
 Solver units: traction in k / um^3.
 """
 
@@ -28,15 +34,24 @@ from ..model.scaling import Dimensionless, Scales
 from .geometry import extract_contour
 from .interface_mesh import InterfaceMesh
 from .maxwell_potential import LeakyMedia, MaxwellPotentialSolver
-from .maxwell_stress import InterfaceTraction, interface_traction
+from .maxwell_stress import InterfaceTraction, interface_traction, tension_variation
 from .mesh import BoxMesh
 
-__all__ = ["Discretization", "FacesOutsideMeshError", "MaxwellCoupling", "extend_along_normals", "interface_weight"]
+__all__ = [
+    "Discretization",
+    "FacesOutsideMeshError",
+    "MaxwellCoupling",
+    "extend_along_normals",
+    "interface_weight",
+    "total_curvature",
+]
 
 CF = Any
 log = logging.getLogger(__name__)
 SAMPLES_PER_ELEMENT = 4
 CONTOUR_POINTS = 181
+CURVATURE_SAMPLES = np.linspace(-3.0, 3.0, 25)
+"""Offsets (in b) along the normal at which P and C are sampled for the curvature (the layer, C = +-0.97 at 3 b)."""
 
 
 class FacesOutsideMeshError(RuntimeError):
@@ -46,6 +61,22 @@ class FacesOutsideMeshError(RuntimeError):
 def interface_weight(C: CF) -> CF:
     """g(C) = (3/4)(1 - C^2), localized at the interface with int_{-1}^{1} g dC = 1 (docs/model.md eq M7)."""
     return 0.75 * (1.0 - C * C)
+
+
+def total_curvature(C: np.ndarray, P: np.ndarray, c0: float) -> np.ndarray:
+    """div n = kappa_1 + kappa_2 (1/um; positive on a sphere) at contour points, from P across the layer.
+
+    On the tanh profile g = (1 - C^2)(div n - c0) / sqrt2 (docs/model.md §3) and P = (3 sqrt2 / 4) g (k = 1), so
+    P = (3/4)(1 - C^2)(div n - c0) along each normal. Its least-squares fit over samples across the layer,
+    div n = c0 + (4/3) sum P (1 - C^2) / sum (1 - C^2)^2, averages out the element-scale noise of P, whose
+    pointwise values scatter by +-30 % at b/6 (P is a small difference of ~1/b terms).
+
+    Args:
+        C, P: (k, N) samples of C and P (solver units) at k offsets along the normals of N contour points.
+        c0: spontaneous curvature (1/um).
+    """
+    weight = 1.0 - C * C
+    return np.asarray(c0 + 4.0 / 3.0 * (P * weight).sum(axis=0) / (weight * weight).sum(axis=0))
 
 
 def extend_along_normals(x: np.ndarray, points: np.ndarray, values: np.ndarray) -> np.ndarray:
@@ -106,7 +137,11 @@ class MaxwellCoupling:
         self.traction = ng.GridFunction(self.space)  # vertex values, k / um^3
         self.solver = MaxwellPotentialSolver(problem.mesh, nd.half_height, self.media, nd.b) if self.E0 > 0.0 else None
         self.vertices = np.array([v.point for v in problem.mesh.vertices])
+        self.tension = problem.config.field.tangential_stress == "tension"
         self.last: InterfaceTraction | None = None
+        self.tension_variation: np.ndarray | None = None  # delta gamma (N/m) at the contour points
+        self.curvature: np.ndarray | None = None  # div n (1/um) there
+        self.applied: np.ndarray | None = None  # the normal traction the flow feels there (Pa)
 
     def c_row(self, C: CF, v: CF) -> CF:
         """Traction part of the C row: t_n g(C) v (without the weight r)."""
@@ -149,9 +184,25 @@ class MaxwellCoupling:
                 "maxwell traction: the membrane's faces (4b-6b off the C = 0 contour) leave the mesh, the vesicle "
                 "reaches the box boundary"
             ) from err
-        traction = self.last.traction / p.scales.pressure
-        self.traction.vec.FV().NumPy()[:] = extend_along_normals(self.vertices, points, traction)
+        pull = self._tension_pull(points, normals, arclength) if self.tension else 0.0
+        self.applied = self.last.traction - pull
+        extended = extend_along_normals(self.vertices, points, self.applied / p.scales.pressure)
+        self.traction.vec.FV().NumPy()[:] = extended
         p.set_solution(u)
+
+    def _tension_pull(self, points: np.ndarray, normals: np.ndarray, arclength: np.ndarray) -> np.ndarray:
+        """-(div n) delta gamma (Pa, outward) of the tension that balances ``self.last``'s tangential traction."""
+        assert self.last is not None
+        p, um = self.problem, 1.0e-6
+        C, P = [], []
+        for offset in CURVATURE_SAMPLES * p.nd.b:
+            q = points + offset * normals
+            located = p.mesh(np.abs(q[:, 0]), q[:, 1].copy())  # fields are even in r: mirror points across the axis
+            C.append(np.asarray(p.solution.components[0](located)).ravel())
+            P.append(np.asarray(p.solution.components[1](located)).ravel())
+        self.tension_variation = tension_variation(self.last.tangential, arclength * um, points[:, 0] * um)
+        self.curvature = total_curvature(np.array(C), np.array(P), p.nd.c0)
+        return self.curvature / um * self.tension_variation
 
     def observer(self) -> TractionUpdater:
         return TractionUpdater(self)

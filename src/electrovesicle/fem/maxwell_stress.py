@@ -26,10 +26,12 @@ __all__ = [
     "InterfaceTraction",
     "interface_traction",
     "legendre_amplitudes",
+    "membrane_tangential_traction",
     "membrane_traction",
     "sharp_sphere_traction",
     "sharp_transition_frequency",
     "stress_tensor",
+    "tension_variation",
 ]
 
 CF = Any
@@ -70,11 +72,40 @@ def membrane_traction(
     return np.asarray(c * (outer - inner), dtype=float)
 
 
-def sharp_sphere_traction(R: float, E0: float, media: LeakyMedia) -> tuple[float, float]:
+def membrane_tangential_traction(
+    En_o: np.ndarray, Et_o: np.ndarray, En_i: np.ndarray, Et_i: np.ndarray, eps_o: float, eps_i: float, ac: bool
+) -> np.ndarray:
+    """Tangential traction T_nt(outer face) - T_nt(inner face) along the contour's direction (Pa; model.md §12.5).
+
+    T_nt = eps E_n E_t (DC) or its time average Re(eps E_n conj(E_t)) / 2 (AC phasors).
+    """
+    c = 0.5 if ac else 1.0
+    return np.asarray(c * np.real(eps_o * En_o * np.conj(Et_o) - eps_i * En_i * np.conj(Et_i)), dtype=float)
+
+
+def tension_variation(tangential: np.ndarray, arclength: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """The tension's variation delta gamma(s) (N/m) that balances a tangential traction (model.md eq M9).
+
+    An inextensible membrane at rest has d gamma / ds = -tau_t along its meridian; the constant is fixed by a zero
+    mean over the membrane's area (weight 2 pi r ds), since the mean tension is the area multiplier.
+
+    Args:
+        tangential: tau_t (Pa) at the contour points, along increasing arclength.
+        arclength: s (m) of the points; r: their distance from the axis (m).
+    """
+    gamma = -np.concatenate([[0.0], np.cumsum(0.5 * (tangential[1:] + tangential[:-1]) * np.diff(arclength))])
+    weight = np.trapezoid(r, arclength)
+    mean = np.trapezoid(gamma * r, arclength) / weight if weight > 0.0 else 0.0
+    return np.asarray(gamma - mean)
+
+
+def sharp_sphere_traction(R: float, E0: float, media: LeakyMedia, tension: bool = False) -> tuple[float, float]:
     """P0 and P2 amplitudes (Pa) of the sharp-interface traction on a sphere (docs/validation.md §8, eq V8.4).
 
     t_n = c E0^2 [eps_o (|1 - 2D|^2 cos^2 - |1 + D|^2 sin^2) - eps_i |A|^2 (cos^2 - sin^2)] with A, D of
     :func:`sharp_sphere_coefficients`, so t_2 = (2/3) c E0^2 [eps_o (|1 - 2D|^2 + |1 + D|^2) - 2 eps_i |A|^2].
+    With ``tension`` the P2 part includes the normal pull of the tension that balances the tangential traction
+    tau = -2c E0^2 Re[eps_o (1 - 2D) conj(1 + D) - eps_i |A|^2] sin cos: t_2 - (2/3) tau-hat (model.md eq M11).
 
     Args:
         R: radius (m); E0: applied field amplitude (V/m); media: constants (SI).
@@ -84,10 +115,15 @@ def sharp_sphere_traction(R: float, E0: float, media: LeakyMedia) -> tuple[float
     n2, t2, i2 = abs(1 - 2 * D) ** 2, abs(1 + D) ** 2, abs(A) ** 2
     p0 = c * E0**2 * (media.eps_o * (n2 - 2 * t2) + media.eps_i * i2) / 3.0
     p2 = c * E0**2 * 2.0 / 3.0 * (media.eps_o * (n2 + t2) - 2.0 * media.eps_i * i2)
+    if tension:  # the pull of the balancing tension, -(2/R) delta gamma (model.md eq M10)
+        shear = np.real(media.eps_o * (1 - 2 * D) * np.conj(1 + D) - media.eps_i * i2)
+        p2 += 2.0 * c * E0**2 * 2.0 / 3.0 * float(shear)
     return float(p0), float(p2)
 
 
-def sharp_transition_frequency(R: float, media: LeakyMedia, f_min: float = 1e2, f_max: float = 1e9) -> float:
+def sharp_transition_frequency(
+    R: float, media: LeakyMedia, f_min: float = 1e2, f_max: float = 1e9, tension: bool = False
+) -> float:
     """Lowest frequency (Hz) where the sharp traction's P2 amplitude changes sign (prolate -> oblate), or nan.
 
     For eps_i = eps_o, Gm -> 0 and omega eps << sigma, t2 = 0 at omega tau_m = (2 + x) / (2 sqrt(1 - x^2)),
@@ -96,7 +132,7 @@ def sharp_transition_frequency(R: float, media: LeakyMedia, f_min: float = 1e2, 
     from scipy.optimize import brentq
 
     def t2(log_f: float) -> float:
-        return sharp_sphere_traction(R, 1.0, media.with_frequency(10.0**log_f))[1]
+        return sharp_sphere_traction(R, 1.0, media.with_frequency(10.0**log_f), tension)[1]
 
     grid = np.linspace(np.log10(f_min), np.log10(f_max), 401)
     values = np.array([t2(g) for g in grid])
@@ -116,7 +152,8 @@ class InterfaceTraction:
     Et_o: np.ndarray
     En_i: np.ndarray
     Et_i: np.ndarray
-    traction: np.ndarray
+    traction: np.ndarray  # normal, outward
+    tangential: np.ndarray  # along increasing arclength
 
 
 def _extrapolate(values: np.ndarray, offsets: np.ndarray) -> np.ndarray:
@@ -166,8 +203,10 @@ def interface_traction(
     Et_o = -np.gradient(phi_o, arclength * um)
     Et_i = -np.gradient(phi_i, arclength * um)
     En_o, En_i = Y * tmv / ko, Y * tmv / ki
-    traction = membrane_traction(En_o, Et_o, En_i, Et_i, media.eps_o, media.eps_i, media.omega > 0)
-    return InterfaceTraction(tmv, En_o, Et_o, En_i, Et_i, traction)
+    ac = media.omega > 0
+    traction = membrane_traction(En_o, Et_o, En_i, Et_i, media.eps_o, media.eps_i, ac)
+    tangential = membrane_tangential_traction(En_o, Et_o, En_i, Et_i, media.eps_o, media.eps_i, ac)
+    return InterfaceTraction(tmv, En_o, Et_o, En_i, Et_i, traction, tangential)
 
 
 def legendre_amplitudes(theta: np.ndarray, values: np.ndarray, degrees: tuple[int, ...] = (0, 2)) -> list[float]:

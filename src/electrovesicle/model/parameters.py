@@ -110,6 +110,13 @@ class Field(Section):
     frequency: float = param(
         0.0, "Hz", "AC frequency of the applied field (0 = DC); maxwell model only", lo=0, lo_open=False
     )
+    tangential_stress: str = param(
+        "tension",
+        "-",
+        "maxwell model: tension: the membrane is inextensible, a non-uniform tension balances the tangential Maxwell "
+        "traction and its pull on the curved membrane adds to the normal traction; ignore: the normal traction only",
+        choices=("tension", "ignore"),
+    )
     coupling: str = param(
         "monolithic",
         "-",

@@ -106,6 +106,7 @@ def run_frequency_scan(
     out.mkdir(parents=True, exist_ok=True)
     media = LeakyMedia.from_config(base)
     R0 = base.geometry.R0
+    tension = base.field.tangential_stress == "tension"  # the sharp theory of the same membrane mechanics
     rows: list[dict[str, Any]] = []
     for frequency in frequencies:
         status, shape_class, last = _relax(_config_at(base, frequency, E0), method)
@@ -119,13 +120,13 @@ def run_frequency_scan(
                 "reduced_volume": last["reduced_volume"],
                 "osmotic_pressure_Pa": last["osmotic_pressure_Pa"],
                 "surface_tension_N_per_m": last["surface_tension_N_per_m"],
-                "sharp_traction_P2_Pa": sharp_sphere_traction(R0, E0, media.with_frequency(frequency))[1],
+                "sharp_traction_P2_Pa": sharp_sphere_traction(R0, E0, media.with_frequency(frequency), tension)[1],
                 "time_s": last["time_s"],
             }
         )
         log.info("f = %.4g Hz: %s, aspect %.4f", frequency, rows[-1]["shape_class"], rows[-1]["aspect_ratio"])
         _write_csv(out / "frequency_scan.csv", rows)
-    scan = FrequencyScan(rows, sharp_transition_frequency(R0, media))
+    scan = FrequencyScan(rows, sharp_transition_frequency(R0, media, tension=tension))
     plot_frequency_scan(scan, out / "frequency_scan.png", title=_title(base, E0))
     return scan
 
