@@ -14,7 +14,7 @@ F_dm and F_fm are not used in this mode.
 
 With ``field.tangential_stress = "tension"`` (the default) the membrane is inextensible: the tangential traction
 tau_t is balanced by a tension variation, d(delta gamma)/ds = -tau_t (zero mean: the mean tension is the area
-multiplier), whose pull on the curved membrane, -(div n) delta gamma, is added to t_n (docs/model.md §12.5).
+multiplier), whose pull on the curved membrane, -(div n) delta gamma, is added to t_n (docs/model.md §12.8).
 div n = kappa_1 + kappa_2 at the contour is the model's own, fitted to P across the layer (eq 32 on the tanh
 profile: P = (3k/4)(1 - C^2)(div n - c0)), so no second derivative of the contour is taken.
 Solver units: traction in k / um^3.

@@ -75,7 +75,7 @@ def membrane_traction(
 def membrane_tangential_traction(
     En_o: np.ndarray, Et_o: np.ndarray, En_i: np.ndarray, Et_i: np.ndarray, eps_o: float, eps_i: float, ac: bool
 ) -> np.ndarray:
-    """Tangential traction T_nt(outer face) - T_nt(inner face) along the contour's direction (Pa; model.md §12.5).
+    """Tangential traction T_nt(outer face) - T_nt(inner face) along the contour's direction (Pa; model.md §12.8).
 
     T_nt = eps E_n E_t (DC) or its time average Re(eps E_n conj(E_t)) / 2 (AC phasors).
     """

@@ -133,7 +133,8 @@ def run_frequency_scan(
 
 def _title(base: Config, E0: float) -> str:
     m = base.media
-    return f"sigma_i/sigma_o = {m.sigma_i / m.sigma_o:g}, E0 = {E0:g} V/m (maxwell model)"
+    stress = "tension" if base.field.tangential_stress == "tension" else "normal traction only"
+    return f"sigma_i/sigma_o = {m.sigma_i / m.sigma_o:g}, E0 = {E0:g} V/m (maxwell model, {stress})"
 
 
 def _write_csv(path: Path, rows: list[dict[str, Any]]) -> None:

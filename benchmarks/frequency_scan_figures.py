@@ -1,0 +1,52 @@
+"""The committed frequency-scan figures (docs/figures/frequency_scan_*.png and .csv; docs/validation.md §12).
+
+Usage: python benchmarks/frequency_scan_figures.py [--out runs/frequency-scan-figures] [--set k=v ...]
+
+Cell set, Maxwell model with the defaults (field.tangential_stress = "tension"), E0 = 800 V/m, direct equilibria
+at eight frequencies from 10 kHz to 10 MHz, on the coarse small-deformation setup of validation.md §10 (h = b =
+0.75 um, box 2R, c0 = 0, fixed tension 1e-8 N/m, volume fixed), for sigma_i < sigma_o and the swapped set. The
+scans go to --out; the CSVs and figures are then copied into docs/figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+from pathlib import Path
+
+from electrovesicle import load_preset
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.studies.frequency_scan import run_frequency_scan
+
+SETUP = [
+    "mesh.kind=uniform",
+    "mesh.h=7.5e-7",
+    "phase_field.b=7.5e-7",
+    "membrane.c0=0",
+    "constraints.area=free",
+    "constraints.tension=1e-8",
+    "constraints.volume=fixed",
+    "geometry.W=4e-5",
+    "geometry.L=4e-5",
+    "field.model=maxwell",
+]
+FREQUENCIES = [1e4, 1e5, 2.5e5, 6.3e5, 1e6, 1.6e6, 4e6, 1e7]
+SETS = {"sigma_i_lt_sigma_o": [], "sigma_i_gt_sigma_o": ["media.sigma_i=1.2", "media.sigma_o=0.3"]}
+FIGURES = Path(__file__).resolve().parents[1] / "docs" / "figures"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default="runs/frequency-scan-figures")
+    parser.add_argument("--set", action="append", default=[])
+    args = parser.parse_args()
+    for name, media in SETS.items():
+        base = apply_overrides(load_preset("cell-case1"), [*SETUP, *media, *args.set])
+        out = Path(args.out) / name
+        run_frequency_scan(base, FREQUENCIES, 800.0, out, "static")
+        for suffix in ("csv", "png"):
+            shutil.copy(out / f"frequency_scan.{suffix}", FIGURES / f"frequency_scan_{name}.{suffix}")
+
+
+if __name__ == "__main__":
+    main()
