@@ -264,3 +264,30 @@ def test_a_collapsed_point_is_marked_not_classed():
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     plt.close(ax.figure)
     assert labels == ["prolate", "sphere", "collapsed"]  # no "oblate": the collapsed run's class is not drawn
+
+
+def test_the_diagram_draws_the_theory_line_of_a_maxwell_frequency_sweep(tmp_path):
+    """A "maxwell" sweep over field.frequency x media.sigma_i gets the sharp prolate | oblate line: the root of
+    eq M11 at each sigma_i below sigma_o (with the tension), none above; other sweeps get no line."""
+    import json
+
+    import numpy as np
+
+    from electrovesicle.fem.maxwell_potential import LeakyMedia
+    from electrovesicle.fem.maxwell_stress import sharp_transition_frequency
+    from electrovesicle.model.config_io import apply_overrides, config_to_dict, load_preset
+    from electrovesicle.studies.diagram import transition_line
+
+    base = apply_overrides(load_preset("cell-case1"), ["field.model=maxwell"])
+    (tmp_path / "sweep.json").write_text(json.dumps({"mode": "run", "base_config": config_to_dict(base)}))
+    sigma = np.array([0.12, 0.3, 4.8])
+    f, s = transition_line(tmp_path, "field.frequency", "media.sigma_i", np.array([1e4, 1e6, 1e6]), sigma)
+    assert s[0] == pytest.approx(0.12) and s[-1] == pytest.approx(4.8)
+    at_03 = np.argmin(np.abs(s - 0.3))
+    media = LeakyMedia(s[at_03], 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)  # the Cell set at that sigma_i
+    expected = sharp_transition_frequency(1e-5, media, tension=True)
+    assert f[at_03] == pytest.approx(expected, rel=1e-9)
+    assert np.isfinite(f[s < 1.1]).all() and np.isnan(f[s > 1.3]).all()
+    paper = config_to_dict(load_preset("cell-case1"))
+    (tmp_path / "sweep.json").write_text(json.dumps({"mode": "run", "base_config": paper}))
+    assert transition_line(tmp_path, "field.frequency", "media.sigma_i", sigma, sigma)[0].size == 0

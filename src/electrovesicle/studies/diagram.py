@@ -22,7 +22,9 @@ from matplotlib.axes import Axes
 from matplotlib.colors import Normalize, TwoSlopeNorm
 from matplotlib.lines import Line2D
 
-from ..model.config_io import _did_you_mean
+from ..fem.maxwell_potential import LeakyMedia
+from ..fem.maxwell_stress import sharp_transition_frequency
+from ..model.config_io import _did_you_mean, config_from_dict
 from ..model.declare import toml_key
 from ..model.parameters import SECTIONS, ConfigError
 from ..observe.observers import COLLAPSE_REASON
@@ -102,6 +104,42 @@ def _column(rows: Sequence[dict[str, Any]], key: str) -> np.ndarray:
     return values
 
 
+CONDUCTIVITIES = ("media.sigma_i", "media.sigma_o")
+THEORY_POINTS = 60
+
+
+def transition_line(folder: Path, x: str, y: str, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The sharp prolate -> oblate frequency over the range of a conductivity axis, as (x, y) arrays to draw.
+
+    Only for a "maxwell" sweep whose axes are ``field.frequency`` and ``media.sigma_i`` or ``media.sigma_o``: the
+    root of the sphere's P2 traction (docs/model.md §12.8, eq M11, with the tension of the sweep's
+    ``field.tangential_stress``) at the base config's radius and constants; nan where there is none (sigma_i >
+    sigma_o). Empty arrays otherwise.
+    """
+    empty = (np.array([]), np.array([]))
+    other = y if x == "field.frequency" else x if y == "field.frequency" else ""
+    try:
+        base = config_from_dict(json.loads((folder / "sweep.json").read_text())["base_config"])
+    except (OSError, ValueError, KeyError, ConfigError):
+        return empty
+    if other not in CONDUCTIVITIES or base.field.model != "maxwell":
+        return empty
+    values = ys if other == y else xs
+    values = values[np.isfinite(values) & (values > 0)]
+    if values.size == 0:
+        return empty
+    grid = np.geomspace(values.min(), values.max(), THEORY_POINTS)
+    tension = base.field.tangential_stress == "tension"
+    media, name = LeakyMedia.from_config(base), other.split(".")[1]
+    f = np.array(
+        [
+            sharp_transition_frequency(base.geometry.R0, dataclasses.replace(media, **{name: v}), tension=tension)
+            for v in grid
+        ]
+    )
+    return (f, grid) if x == "field.frequency" else (grid, f)
+
+
 def _scale(ax: Axes, axis: Literal["x", "y"], values: np.ndarray) -> None:
     """Log scale for wide positive ranges; otherwise ticks in scientific notation (no 10000-style overlaps)."""
     finite = values[np.isfinite(values)]
@@ -156,6 +194,11 @@ def plot_diagram(
         marker = MARKERS.get(name, "*")
         ax.scatter(xs[pick], ys[pick], c=aspect[pick], cmap=cmap, norm=norm, marker=marker, s=90, edgecolors="k")
         handles.append(Line2D([], [], marker=marker, ls="", color="0.5", markeredgecolor="k", label=name))
+    if isinstance(source, str | Path):
+        line_x, line_y = transition_line(Path(source), x, y, xs, ys)
+        if np.isfinite(line_x).any() and np.isfinite(line_y).any():
+            ax.plot(line_x, line_y, "k--", lw=1.2)
+            handles.append(Line2D([], [], ls="--", color="k", label="theory: prolate | oblate"))
     if collapsed.any():
         ax.scatter(xs[collapsed], ys[collapsed], marker="^", facecolors="none", edgecolors="tab:red", s=90)
         handles.append(Line2D([], [], marker="^", ls="", color="none", markeredgecolor="tab:red", label="collapsed"))
