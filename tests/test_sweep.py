@@ -275,11 +275,12 @@ def test_the_diagram_draws_the_theory_line_of_a_maxwell_frequency_sweep(tmp_path
 
     from electrovesicle.fem.maxwell_potential import LeakyMedia
     from electrovesicle.fem.maxwell_stress import sharp_transition_frequency
-    from electrovesicle.model.config_io import apply_overrides, config_to_dict, load_preset
+    from electrovesicle.model.config_io import config_to_dict, load_preset
     from electrovesicle.studies.diagram import transition_line
 
-    base = apply_overrides(load_preset("cell-case1"), ["field.model=maxwell"])
-    (tmp_path / "sweep.json").write_text(json.dumps({"mode": "run", "base_config": config_to_dict(base)}))
+    base = load_preset("cell-case1")  # sweep.json holds the base preset and the fixed keys apart
+    manifest = {"mode": "run", "base_config": config_to_dict(base), "set": {"field.model": "maxwell"}}
+    (tmp_path / "sweep.json").write_text(json.dumps(manifest))
     sigma = np.array([0.12, 0.3, 4.8])
     f, s = transition_line(tmp_path, "field.frequency", "media.sigma_i", np.array([1e4, 1e6, 1e6]), sigma)
     assert s[0] == pytest.approx(0.12) and s[-1] == pytest.approx(4.8)
@@ -288,6 +289,5 @@ def test_the_diagram_draws_the_theory_line_of_a_maxwell_frequency_sweep(tmp_path
     expected = sharp_transition_frequency(1e-5, media, tension=True)
     assert f[at_03] == pytest.approx(expected, rel=1e-9)
     assert np.isfinite(f[s < 1.1]).all() and np.isnan(f[s > 1.3]).all()
-    paper = config_to_dict(load_preset("cell-case1"))
-    (tmp_path / "sweep.json").write_text(json.dumps({"mode": "run", "base_config": paper}))
+    (tmp_path / "sweep.json").write_text(json.dumps({**manifest, "set": {}}))
     assert transition_line(tmp_path, "field.frequency", "media.sigma_i", sigma, sigma)[0].size == 0

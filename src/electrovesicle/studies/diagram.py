@@ -12,6 +12,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, Literal
@@ -24,7 +25,7 @@ from matplotlib.lines import Line2D
 
 from ..fem.maxwell_potential import LeakyMedia
 from ..fem.maxwell_stress import sharp_transition_frequency
-from ..model.config_io import _did_you_mean, config_from_dict
+from ..model.config_io import _did_you_mean, config_from_dict, with_overrides
 from ..model.declare import toml_key
 from ..model.parameters import SECTIONS, ConfigError
 from ..observe.observers import COLLAPSE_REASON
@@ -33,7 +34,7 @@ __all__ = ["MARKERS", "axis_label", "load_table", "plot_diagram", "save_diagram"
 
 MARKERS = {"sphere": "o", "prolate": "^", "oblate": "v", "drum": "s", "cylinder": "D", "asymmetric": "P"}
 """Marker of each shape class (``electrovesicle.observe.shape``); an unknown class gets ``*``."""
-LOG_SPAN = 100.0
+LOG_SPAN = 20.0
 """An axis whose positive values span this factor or more is drawn on a log scale."""
 
 
@@ -113,13 +114,14 @@ def transition_line(folder: Path, x: str, y: str, xs: np.ndarray, ys: np.ndarray
 
     Only for a "maxwell" sweep whose axes are ``field.frequency`` and ``media.sigma_i`` or ``media.sigma_o``: the
     root of the sphere's P2 traction (docs/model.md §12.8, eq M11, with the tension of the sweep's
-    ``field.tangential_stress``) at the base config's radius and constants; nan where there is none (sigma_i >
-    sigma_o). Empty arrays otherwise.
+    ``field.tangential_stress``) at the radius and constants of its base config with its fixed keys; nan where
+    there is none (sigma_i > sigma_o). Empty arrays otherwise.
     """
     empty = (np.array([]), np.array([]))
     other = y if x == "field.frequency" else x if y == "field.frequency" else ""
     try:
-        base = config_from_dict(json.loads((folder / "sweep.json").read_text())["base_config"])
+        manifest = json.loads((folder / "sweep.json").read_text())
+        base = with_overrides(config_from_dict(manifest["base_config"]), manifest.get("set") or {})
     except (OSError, ValueError, KeyError, ConfigError):
         return empty
     if other not in CONDUCTIVITIES or base.field.model != "maxwell":
@@ -184,7 +186,9 @@ def plot_diagram(
     if ax is None:
         _, ax = plt.subplots(figsize=(6.4, 4.8))
     finite = aspect[ok & np.isfinite(aspect)]
-    low, high = (float(finite.min()), float(finite.max())) if finite.size else (0.0, 1.0)
+    # the colour range rounded outwards to the ticks' 4 decimals: matplotlib's colour bar drew nothing for a
+    # TwoSlopeNorm at some unrounded limits (0.8373407..., 1.1271941...: a NaN in its transform)
+    low, high = (math.floor(finite.min() * 1e4) / 1e4, math.ceil(finite.max() * 1e4) / 1e4) if finite.size else (0, 1)
     if low == high:
         low, high = low - 0.05, high + 0.05
     norm = TwoSlopeNorm(1.0, low, high) if low < 1.0 < high else Normalize(low, high)
