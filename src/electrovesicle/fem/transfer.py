@@ -10,7 +10,7 @@ C itself is not what is interpolated. Across the interface C is a tanh of width 
 ~(h/b)^3 between nodes, and re-sampling it at new nodes turns that error into nodal noise whose discrete Laplacian
 (in P, eq 32) is amplified by 1/h^2: one transfer at b/6 raised the sphere's F_bm by 1.5 %. The profile's argument
 psi = artanh C (C = tanh psi) is instead nearly linear across the interface (psi = d / (sqrt2 b) for the tanh
-profile of eq 20, whatever the shape; a thinned profile only changes its slope), so its interpolant errs by
+profile of eq 12, whatever the shape; a thinned profile only changes its slope), so its interpolant errs by
 ~h^3 / (b R^2). The transfer therefore builds the old mesh's P2 interpolant of psi from the old nodal values of C,
 evaluates it at the new nodes and takes tanh. Where |C| is within CLIP of 1 psi is clipped, and the remainder
 C - tanh(psi) (zero except there) is interpolated as it is.
