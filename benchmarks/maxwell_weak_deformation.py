@@ -1,0 +1,81 @@
+"""Weak-field deformation of the Maxwell model against small-deformation theory (docs/validation.md §10).
+
+Usage: python benchmarks/maxwell_weak_deformation.py [--E0 250,500,1000] [--frequency 0] [--set k=v ...]
+
+Cell set with c0 = 0, fixed tension 1e-8 N/m (gamma R^2 / k = 10), volume fixed, box 2R, h = b = 0.75 um; direct
+equilibria for sigma_i < sigma_o and the swapped set. Prints u2 (the P2 amplitude of r(theta)/R minus the
+field-free one) against (V10.1), u2 = t2 R^3 / (4 k (6 + gamma R^2 / k)), with the traction the flow feels
+(diffuse, self-consistent) and with the sharp sphere's (eq M11 with the tension of field.tangential_stress).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from electrovesicle import load_preset
+from electrovesicle.fem.maxwell_potential import LeakyMedia
+from electrovesicle.fem.maxwell_stress import legendre_amplitudes, sharp_sphere_traction
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.model.config_io import apply_overrides
+from electrovesicle.observe.observables import observe
+from electrovesicle.stepping.equilibrium import solve_equilibrium
+
+SETUP = [
+    "mesh.kind=uniform",
+    "mesh.h=7.5e-7",
+    "phase_field.b=7.5e-7",
+    "membrane.c0=0",
+    "constraints.area=free",
+    "constraints.tension=1e-8",
+    "constraints.volume=fixed",
+    "geometry.W=4e-5",
+    "geometry.L=4e-5",
+    "field.model=maxwell",
+]
+RATIOS = {"0.25": [], "4": ["media.sigma_i=1.2", "media.sigma_o=0.3"]}
+
+
+def _u2(problem: PhaseFieldProblem, u: np.ndarray) -> float:
+    contour = observe(problem, u).contour
+    a0, a2 = legendre_amplitudes(np.arctan2(contour[:, 0], contour[:, 1]), np.hypot(contour[:, 0], contour[:, 1]))
+    return a2 / a0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--E0", default="250,500,1000")
+    parser.add_argument("--frequency", type=float, default=0.0)
+    parser.add_argument("--set", action="append", default=[])
+    args = parser.parse_args()
+    print("| sigma_i/sigma_o | E0 (V/m) | u2 | (V10.1), diffuse t2 | ratio | (V10.1), sharp t2 | ratio | s |")
+    print("|---|---|---|---|---|---|---|---|")
+    for ratio, media in RATIOS.items():
+        rest = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), [*SETUP, *media, *args.set]))
+        u2_rest = _u2(rest, solve_equilibrium(rest, rest.initial_state()).u)
+        for E0 in (float(v) for v in args.E0.split(",")):
+            start = time.perf_counter()
+            extra = [f"field.E0={E0}", f"field.frequency={args.frequency}"]
+            config = apply_overrides(load_preset("cell-case1"), [*SETUP, *media, *args.set, *extra])
+            problem = PhaseFieldProblem(config)
+            eq = solve_equilibrium(problem, problem.initial_state())
+            coupling = problem.maxwell
+            assert coupling is not None and coupling.applied is not None
+            points, _, _ = coupling.contour(eq.u)
+            t2 = legendre_amplitudes(np.arctan2(points[:, 0], points[:, 1]), coupling.applied)[1]
+            k, R, gamma = config.membrane.k, config.geometry.R0, config.constraints.tension
+            tension = config.field.tangential_stress == "tension"
+            sharp = sharp_sphere_traction(R, E0, LeakyMedia.from_config(config), tension)[1]
+            per_t2 = R**3 / (4 * k * (6 + gamma * R**2 / k))
+            u2 = _u2(problem, eq.u) - u2_rest
+            status = "" if eq.converged else " (not converged)"
+            theory, sharp_theory = t2 * per_t2, sharp * per_t2
+            cells = [f"{u2:+.5f}{status}", f"{theory:+.5f}", f"{u2 / theory:.3f}", f"{sharp_theory:+.5f}"]
+            cells += [f"{u2 / sharp_theory:.2f}", f"{time.perf_counter() - start:.0f}"]
+            print(f"| {ratio} | {E0:g} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    main()
