@@ -14,22 +14,12 @@ import argparse
 import shutil
 from pathlib import Path
 
+from small_deformation import SMALL_DEFORMATION  # benchmarks/ is on the path when run as a script
+
 from electrovesicle import load_preset
 from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.studies.frequency_scan import run_frequency_scan
 
-SETUP = [
-    "mesh.kind=uniform",
-    "mesh.h=7.5e-7",
-    "phase_field.b=7.5e-7",
-    "membrane.c0=0",
-    "constraints.area=free",
-    "constraints.tension=1e-8",
-    "constraints.volume=fixed",
-    "geometry.W=4e-5",
-    "geometry.L=4e-5",
-    "field.model=maxwell",
-]
 FREQUENCIES = [1e4, 1e5, 2.5e5, 6.3e5, 1e6, 1.6e6, 4e6, 1e7]
 SETS = {"sigma_i_lt_sigma_o": [], "sigma_i_gt_sigma_o": ["media.sigma_i=1.2", "media.sigma_o=0.3"]}
 FIGURES = Path(__file__).resolve().parents[1] / "docs" / "figures"
@@ -41,7 +31,7 @@ def main() -> None:
     parser.add_argument("--set", action="append", default=[])
     args = parser.parse_args()
     for name, media in SETS.items():
-        base = apply_overrides(load_preset("cell-case1"), [*SETUP, *media, *args.set])
+        base = apply_overrides(load_preset("cell-case1"), [*SMALL_DEFORMATION, *media, *args.set])
         out = Path(args.out) / name
         run_frequency_scan(base, FREQUENCIES, 800.0, out, "static")
         for suffix in ("csv", "png"):

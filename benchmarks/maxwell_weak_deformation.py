@@ -14,6 +14,7 @@ import argparse
 import time
 
 import numpy as np
+from small_deformation import SMALL_DEFORMATION  # benchmarks/ is on the path when run as a script
 
 from electrovesicle import load_preset
 from electrovesicle.fem.maxwell_potential import LeakyMedia
@@ -23,18 +24,6 @@ from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.observe.observables import observe
 from electrovesicle.stepping.equilibrium import solve_equilibrium
 
-SETUP = [
-    "mesh.kind=uniform",
-    "mesh.h=7.5e-7",
-    "phase_field.b=7.5e-7",
-    "membrane.c0=0",
-    "constraints.area=free",
-    "constraints.tension=1e-8",
-    "constraints.volume=fixed",
-    "geometry.W=4e-5",
-    "geometry.L=4e-5",
-    "field.model=maxwell",
-]
 RATIOS = {"0.25": [], "4": ["media.sigma_i=1.2", "media.sigma_o=0.3"]}
 
 
@@ -53,12 +42,12 @@ def main() -> None:
     print("| sigma_i/sigma_o | E0 (V/m) | u2 | (V10.1), diffuse t2 | ratio | (V10.1), sharp t2 | ratio | s |")
     print("|---|---|---|---|---|---|---|---|")
     for ratio, media in RATIOS.items():
-        rest = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), [*SETUP, *media, *args.set]))
+        rest = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), [*SMALL_DEFORMATION, *media, *args.set]))
         u2_rest = _u2(rest, solve_equilibrium(rest, rest.initial_state()).u)
         for E0 in (float(v) for v in args.E0.split(",")):
             start = time.perf_counter()
             extra = [f"field.E0={E0}", f"field.frequency={args.frequency}"]
-            config = apply_overrides(load_preset("cell-case1"), [*SETUP, *media, *args.set, *extra])
+            config = apply_overrides(load_preset("cell-case1"), [*SMALL_DEFORMATION, *media, *args.set, *extra])
             problem = PhaseFieldProblem(config)
             eq = solve_equilibrium(problem, problem.initial_state())
             coupling = problem.maxwell
