@@ -210,3 +210,82 @@ def test_traction_faces_outside_the_box_fail_the_run_with_the_reason():
     result = simulate(config)
     assert result.status.startswith("failed: maxwell traction") and "box boundary" in result.status
     assert not result.converged
+
+
+def _flexo_coupling(overrides: list[str]) -> tuple[object, np.ndarray, np.ndarray, np.ndarray]:
+    problem = PhaseFieldProblem(apply_overrides(load_preset("cell-case2"), [*QUICK_ADAPTIVE, *overrides]))
+    u = problem.initial_state()
+    coupling = problem.maxwell
+    assert coupling is not None
+    coupling.update(u)
+    points, normals, arclength = coupling.contour(u)
+    return coupling, points, normals, arclength
+
+
+def _axial_work(coupling) -> float:
+    """The traction's work in the C row on a rigid axial shift, int t g(C) dC/dz r dx."""
+    import ngsolve as ng
+
+    from electrovesicle.fem.quadrature import energy_measure
+
+    p = coupling.problem
+    C = p.solution.components[0]
+    return float(ng.Integrate(coupling.c_row(C, ng.grad(C)[1]) * ng.x * energy_measure(), p.mesh))
+
+
+def test_the_flexoelectric_stress_of_the_dc_sphere_has_no_p1_and_no_resultant():
+    """DC, 10 kV/m, e11 = 1e-10 C/m: f_n alone is a P1 pull of 4 e11 V_1 / R^2 (about 0.7 Pa, ten times the
+    Maxwell P2 traction); with the tension that takes f_t its P1 part cancels (eq M13), and the flow feels no
+    axial force from it: the traction's work on an axial shift is that of e11 = 0 to round-off. Measured at
+    b = 1 um, b/4: P1 left 1.6e-6 of f_n's; the works 0.0592 (the Maxwell traction's, this mesh is not
+    mirror-symmetric) and 2e-15 apart."""
+    from electrovesicle.fem.flexoelectric_stress import flexoelectric_stress
+    from electrovesicle.fem.maxwell_stress import legendre_amplitudes
+
+    field = ["field.model=maxwell", "field.E0=1e4"]
+    flexo, points, normals, arclength = _flexo_coupling([*field, "membrane.e11=1e-10"])
+    plain, _, _, _ = _flexo_coupling([*field, "membrane.e11=0"])
+    assert flexo.last is not None and flexo.flexoelectric is not None and plain.flexoelectric is None
+    um = 1e-6
+    theta = np.arctan2(points[:, 0], points[:, 1])
+    alone, _, _ = flexoelectric_stress(points * um, normals, arclength * um, flexo.last.tmv, 1e-10)
+    pull = legendre_amplitudes(theta, alone, (1,))[0]
+    assert abs(pull) > 0.3
+    assert abs(legendre_amplitudes(theta, flexo.flexoelectric, (1,))[0]) < 1e-4 * abs(pull)
+    scale = float(np.max(np.abs(flexo.traction.vec.FV().NumPy())))
+    assert abs(_axial_work(flexo) - _axial_work(plain)) < 1e-10 * scale
+
+
+def test_the_flexoelectric_stress_averages_out_in_ac_and_needs_the_tension():
+    """Linear in the field, it has no time average: at 100 kHz e11 changes nothing, bit for bit; with
+    tangential_stress = "ignore" it is not applied (its normal part alone would pull the vesicle along the axis)."""
+    for extra in (["field.frequency=1e5"], ["field.tangential_stress=ignore"]):
+        field = ["field.model=maxwell", "field.E0=1e4", *extra]
+        flexo, _, _, _ = _flexo_coupling([*field, "membrane.e11=1e-10"])
+        plain, _, _, _ = _flexo_coupling([*field, "membrane.e11=0"])
+        assert flexo.flexoelectric is None and flexo.applied is not None and plain.applied is not None
+        assert np.array_equal(flexo.applied, plain.applied)
+
+
+def test_the_equilibrium_loop_measures_shape_change_without_an_axial_shift():
+    """The direct solve's outer change ignores a rigid axial shift (the almost free translation between distant
+    electrodes) and still sees a change of shape: a 20 nm shift of the sphere, against a slight prolate. Measured
+    at h = b = 1 um: 4.8 % of the shift's max |dC| is left (second order and the vertex gradient's error)."""
+    from electrovesicle.stepping.equilibrium import shape_change
+
+    mesh = ["mesh.kind=uniform", "mesh.h=1e-6", "phase_field.b=1e-6"]
+    problems = {
+        name: PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), [*mesh, *extra]))
+        for name, extra in (
+            ("sphere", []),
+            ("shifted", ["initial.z0=2e-8"]),
+            ("prolate", ["initial.shape=prolate", "initial.reduced_volume=0.999"]),
+        )
+    }
+    sphere = problems["sphere"]
+    u = {name: p.initial_state() for name, p in problems.items()}
+    raw = float(np.max(np.abs(sphere.nodal_C(u["shifted"]) - sphere.nodal_C(u["sphere"]))))
+    assert raw > 5e-3
+    assert shape_change(sphere, u["sphere"], u["shifted"]) < 0.1 * raw
+    prolate = float(np.max(np.abs(sphere.nodal_C(u["prolate"]) - sphere.nodal_C(u["sphere"]))))
+    assert shape_change(sphere, u["sphere"], u["prolate"]) > 0.5 * prolate

@@ -15,6 +15,9 @@ F_dm and F_fm are not used in this mode.
 With ``field.tangential_stress = "tension"`` (the default) the membrane is inextensible: the tangential traction
 tau_t is balanced by a tension variation, d(delta gamma)/ds = -tau_t (zero mean: the mean tension is the area
 multiplier), whose pull on the curved membrane, -(div n) delta gamma, is added to t_n (docs/model.md §12.8).
+In a DC field with e11 > 0 the converse flexoelectric stress (:mod:`electrovesicle.fem.flexoelectric_stress`) adds
+its normal part to t_n and its tangential part to tau_t (§12.9); without the tension it is not applied, since its
+normal part alone would pull the vesicle along the field.
 div n = kappa_1 + kappa_2 at the contour is the model's own, fitted to P across the layer (eq 32 on the tanh
 profile: P = (3k/4)(1 - C^2)(div n - c0)), so no second derivative of the contour is taken.
 Solver units: traction in k / um^3.
@@ -31,11 +34,13 @@ from netgen.meshing import NgException
 
 from ..model.parameters import Config
 from ..model.scaling import Dimensionless, Scales
+from .flexoelectric_stress import flexoelectric_stress
 from .geometry import extract_contour
 from .interface_mesh import InterfaceMesh
 from .maxwell_potential import LeakyMedia, MaxwellPotentialSolver
 from .maxwell_stress import InterfaceTraction, interface_traction, tension_variation
 from .mesh import BoxMesh
+from .quadrature import energy_measure
 
 __all__ = [
     "Discretization",
@@ -84,12 +89,15 @@ def extend_along_normals(x: np.ndarray, points: np.ndarray, values: np.ndarray) 
 
     Each x is projected onto the nearer of the two segments at its nearest vertex, and the values are interpolated
     linearly there: a continuous extension (a nearest-vertex one jumps, and the traction loop of
-    :mod:`electrovesicle.stepping.equilibrium` can then cycle between two states).
+    :mod:`electrovesicle.stepping.equilibrium` can then cycle between two states). ``values`` is (N,) or (N, k)
+    for k fields at once.
     """
+    values = np.asarray(values)
     d2 = ((x[:, None, :] - points[None, :, :]) ** 2).sum(axis=2)
     nearest = np.argmin(d2, axis=1)
     best_value = values[nearest]
     best_d2 = d2[np.arange(len(x)), nearest]
+    column = (slice(None),) + (None,) * (values.ndim - 1)  # broadcast per-point factors over the fields
     for shift in (-1, 0):
         i = np.clip(nearest + shift, 0, len(points) - 2)
         a, b = points[i], points[i + 1]
@@ -99,7 +107,8 @@ def extend_along_normals(x: np.ndarray, points: np.ndarray, values: np.ndarray) 
         dist = ((x - foot) ** 2).sum(axis=1)
         closer = dist < best_d2
         best_d2 = np.where(closer, dist, best_d2)
-        best_value = np.where(closer, (1 - t) * values[i] + t * values[i + 1], best_value)
+        blend = (1 - t[column]) * values[i] + t[column] * values[i + 1]
+        best_value = np.where(closer[column], blend, best_value)
     return np.asarray(best_value)
 
 
@@ -138,6 +147,8 @@ class MaxwellCoupling:
         self.solver = MaxwellPotentialSolver(problem.mesh, nd.half_height, self.media, nd.b) if self.E0 > 0.0 else None
         self.vertices = np.array([v.point for v in problem.mesh.vertices])
         self.tension = problem.config.field.tangential_stress == "tension"
+        self.e11 = problem.config.membrane.e11  # C/m; acts with the tension only (docs/model.md §12.9)
+        self.flexoelectric: np.ndarray | None = None  # f_n of eq M13 with its tension's pull (Pa) at the contour
         self.last: InterfaceTraction | None = None
         self.tension_variation: np.ndarray | None = None  # delta gamma (N/m) at the contour points
         self.curvature: np.ndarray | None = None  # div n (1/um) there
@@ -184,14 +195,31 @@ class MaxwellCoupling:
                 "maxwell traction: the membrane's faces (4b-6b off the C = 0 contour) leave the mesh, the vesicle "
                 "reaches the box boundary"
             ) from err
-        pull = self._tension_pull(points, normals, arclength) if self.tension else 0.0
-        self.applied = self.last.traction - pull
-        extended = extend_along_normals(self.vertices, points, self.applied / p.scales.pressure)
+        self.applied, self.flexoelectric = self.last.traction, None
+        if self.tension:
+            self.applied = self.applied - self._tension_pull(points, normals, arclength)
+        if self.flexoelectric is None:
+            extended = extend_along_normals(self.vertices, points, self.applied / p.scales.pressure)
+        else:
+            fields = np.column_stack([self.applied - self.flexoelectric, self.flexoelectric, normals[:, 1]])
+            base, flexo, axial = extend_along_normals(self.vertices, points, fields).T
+            reference = self._axial_work(axial)
+            share = self._axial_work(flexo) / reference if reference != 0.0 else 0.0
+            self.flexoelectric = self.flexoelectric - share * normals[:, 1]
+            self.applied = self.applied - share * normals[:, 1]
+            extended = (base + flexo - share * axial) / p.scales.pressure
         self.traction.vec.FV().NumPy()[:] = extended
         p.set_solution(u)
 
+    def _axial_work(self, vertex_values: np.ndarray) -> float:
+        """int t g(C) dC/dz r dx of a vertex field t, with the C row's rule: its work on a rigid axial shift."""
+        self.traction.vec.FV().NumPy()[:] = vertex_values
+        C = self.problem.solution.components[0]
+        return float(ng.Integrate(self.c_row(C, ng.grad(C)[1]) * ng.x * energy_measure(), self.problem.mesh))
+
     def _tension_pull(self, points: np.ndarray, normals: np.ndarray, arclength: np.ndarray) -> np.ndarray:
-        """-(div n) delta gamma (Pa, outward) of the tension that balances ``self.last``'s tangential traction."""
+        """-(div n) delta gamma (Pa, outward) of the tension that balances ``self.last``'s tangential traction,
+        less the flexoelectric stress with the pull of its own tension (eq M13; DC with e11 > 0)."""
         assert self.last is not None
         p, um = self.problem, 1.0e-6
         C, P = [], []
@@ -200,9 +228,18 @@ class MaxwellCoupling:
             located = p.mesh(np.abs(q[:, 0]), q[:, 1].copy())  # fields are even in r: mirror points across the axis
             C.append(np.asarray(p.solution.components[0](located)).ravel())
             P.append(np.asarray(p.solution.components[1](located)).ravel())
-        self.tension_variation = tension_variation(self.last.tangential, arclength * um, points[:, 0] * um)
         self.curvature = total_curvature(np.array(C), np.array(P), p.nd.c0)
-        return self.curvature / um * self.tension_variation
+        self.tension_variation = tension_variation(self.last.tangential, arclength * um, points[:, 0] * um)
+        pull = self.curvature / um * self.tension_variation
+        if self.e11 > 0.0 and self.media.omega == 0.0:
+            normal, tangential, curvature = flexoelectric_stress(
+                points * um, normals, arclength * um, np.real(self.last.tmv), self.e11
+            )
+            flexo_gamma = tension_variation(tangential, arclength * um, points[:, 0] * um)
+            self.flexoelectric = normal - curvature * flexo_gamma
+            self.tension_variation = self.tension_variation + flexo_gamma
+            pull = pull - self.flexoelectric
+        return pull
 
     def observer(self) -> TractionUpdater:
         return TractionUpdater(self)

@@ -8,8 +8,8 @@ and ``<target>_maps_converged.png`` (C maps, C = +1 red, C = -1 blue, and phi ma
 every target and writes ``DIR/comparison.md`` (every table) and ``DIR/timings.json``.
 A target whose ``comparison.md`` exists is skipped on ``resume``; an interrupted one continues from its
 checkpoints. The paper's values and classes live in :mod:`electrovesicle.studies.targets`. ``model = "maxwell"``
-reruns the same setups with ``field.model = "maxwell"`` (the cross-model comparison; e11 then has no
-effect and F_dm, F_fm, F_de read 0).
+reruns the same setups with ``field.model = "maxwell"`` (the cross-model comparison; e11 then acts through the
+membrane's flexoelectric stress, docs/model.md §12.9, and F_dm, F_fm, F_de read 0).
 """
 
 from __future__ import annotations
