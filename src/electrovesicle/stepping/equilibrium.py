@@ -71,18 +71,26 @@ def _axial_shift(problem: PhaseFieldProblem, u: np.ndarray) -> ng.BaseVector:
 
 
 def _newton(
-    problem: PhaseFieldProblem, jacobian: JacobianCache, u: np.ndarray, tol: float, max_iter: int, rate: float = 0.0
+    problem: PhaseFieldProblem,
+    jacobian: JacobianCache,
+    u: np.ndarray,
+    tol: float,
+    max_iter: int,
+    rate: float = 0.0,
+    hold: bool = False,
 ) -> tuple[np.ndarray, int, bool]:
-    """Newton at rate 0 with the axial shift held out: each update solves the bordered system
+    """Newton, with ``hold`` the axial shift held out: each update then solves the bordered system
     [[J, t], [t^T, 0]] (delta, lambda) = (r, 0), t the shift direction at u, from J's factorization.
 
-    Between distant electrodes J is almost singular along t (the vesicle's free translation), and any net
-    axial force, physical or of the discretization, sends a plain Newton step far along it (max |delta C| ~ 1 at
-    the first step, then divergence: measured on the adaptive Cell mesh with a free area). Held out, the
-    iteration converges to the state where everything but a net axial force lambda t balances.
+    ``rate`` 0 is the stationary residual; rate > 0 one implicit Euler step of pseudo time 1/rate from u.
+    Between distant electrodes J is almost singular along t (the vesicle's free translation), and any net axial
+    force, physical or of the discretization, moves a plain Newton step along it: on the adaptive Cell mesh with a
+    free area the field-free solve took 16 iterations and 8 factorizations with jumps of max |delta C| up to
+    6.5e-2 (held out: 6 iterations, 3 factorizations), and the traction loop slid the vesicle 1.1 nm per update.
+    Held out, the iteration converges to the state where everything but a net axial force lambda t balances.
     """
     form = problem.residual_form()
-    shift = _axial_shift(problem, u)
+    shift = _axial_shift(problem, u) if hold else None
     problem.rate.Set(rate)
     problem.history.vec.FV().NumPy()[:] = -rate * u[: problem.n_scalar]
     problem.set_solution(u)
@@ -96,11 +104,12 @@ def _newton(
             try:
                 if jacobian.needs_refresh(rate, history, tol, max_iter - iteration + 1):
                     jacobian.refresh(vec, rate)
-                if jacobian.factorizations != factored:  # J^-1 t, once per factorization
-                    response.data = jacobian.inverse * shift
-                    factored, projection = jacobian.factorizations, ng.InnerProduct(shift, response)
                 update.data = jacobian.inverse * residual
-                update.data -= (ng.InnerProduct(shift, update) / projection) * response
+                if shift is not None:
+                    if jacobian.factorizations != factored:  # J^-1 t, once per factorization
+                        response.data = jacobian.inverse * shift
+                        factored, projection = jacobian.factorizations, ng.InnerProduct(shift, response)
+                    update.data -= (ng.InnerProduct(shift, update) / projection) * response
             except SOLVER_ERRORS as err:
                 log.warning("equilibrium: linear solve failed: %s", err)
                 jacobian.reset()
@@ -147,7 +156,8 @@ def solve_equilibrium(
 
     Each outer iteration updates the traction and solves by Newton. When a Newton solve fails (the state is
     outside its basin: on the resolved adaptive mesh the tanh profile is too steep for one linear step to cross
-    a deformation of a few percent), the loop continues by implicit Euler steps of a pseudo time dtau from
+    a deformation of a few percent), the loop holds the axial shift out (:func:`_newton`) and continues by
+    implicit Euler steps of a pseudo time dtau from
     :data:`PSEUDO_START` time.dt_max, four times longer after each converged step and four times shorter after a
     failed one, and returns to plain Newton once a step changes the shape by less than ``outer_tol`` or dtau passes
     :data:`PSEUDO_END` time.dt_max; it stops only after a plain Newton update (rate 0) has changed the shape by
@@ -165,15 +175,16 @@ def solve_equilibrium(
     jacobian = stationary_jacobian(problem)
     coupling = problem.maxwell
     dt_max = problem.nd.dt_max
-    dtau = np.inf  # plain Newton first
+    dtau, held = np.inf, False  # plain Newton first
     for outer in range(1, max_outer + 1):
         if coupling is not None:
             coupling.update(u)
         rate = 0.0 if np.isinf(dtau) else 1.0 / dtau
-        new, iterations, ok = _newton(problem, jacobian, u, tol, max_newton, rate)
+        new, iterations, ok = _newton(problem, jacobian, u, tol, max_newton, rate, hold=held)
         newton_total += iterations
         if not ok:
             dtau = PSEUDO_START * dt_max if np.isinf(dtau) else dtau / 4.0
+            held = True
             log.info("equilibrium: Newton failed in outer iteration %d; pseudo time step %.3g", outer, dtau)
             if dtau < problem.nd.dt_min:
                 break
