@@ -1,6 +1,7 @@
 """Weak-field deformation of the Maxwell model against small-deformation theory (docs/validation.md §10).
 
-Usage: python benchmarks/maxwell_weak_deformation.py [--E0 250,500,1000] [--frequency 0] [--set k=v ...]
+Usage: python benchmarks/maxwell_weak_deformation.py [--E0 250,500,1000] [--frequency 0] [--ratios 0.25,4]
+       [--set k=v ...]
 
 Cell set with c0 = 0, fixed tension 1e-8 N/m (gamma R^2 / k = 10), volume fixed, box 2R, h = b = 0.75 um; direct
 equilibria for sigma_i < sigma_o and the swapped set. Prints u2 (the P2 amplitude of r(theta)/R minus the
@@ -37,11 +38,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--E0", default="250,500,1000")
     parser.add_argument("--frequency", type=float, default=0.0)
+    parser.add_argument("--ratios", default=",".join(RATIOS), help="a subset of " + ", ".join(RATIOS))
     parser.add_argument("--set", action="append", default=[])
     args = parser.parse_args()
     print("| sigma_i/sigma_o | E0 (V/m) | u2 | (V10.1), diffuse t2 | ratio | (V10.1), sharp t2 | ratio | s |")
     print("|---|---|---|---|---|---|---|---|")
-    for ratio, media in RATIOS.items():
+    for ratio in args.ratios.split(","):
+        media = RATIOS[ratio]
         rest = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), [*SMALL_DEFORMATION, *media, *args.set]))
         u2_rest = _u2(rest, solve_equilibrium(rest, rest.initial_state()).u)
         for E0 in (float(v) for v in args.E0.split(",")):

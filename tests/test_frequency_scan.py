@@ -90,14 +90,16 @@ def test_static_scan_crosses_the_transition_on_a_coarse_mesh(tmp_path):
     """Maxwell mode, E0 = 800 V/m, h = b = 1.5 um: prolate at f_c/3 and oblate at 3 f_c for sigma_i < sigma_o,
     prolate at 3 f_c for sigma_i > sigma_o (no transition), relative to the field-free equilibrium (aspect 1.0007).
 
-    Measured (2026-12-15) aspect minus field-free: +0.0477 and -0.0194 (sigma_i < sigma_o); +0.0600 at 3 f_c
-    (swapped; +0.0516 at f_c/3). The signs are the claim; the sizes are asserted at half the measured ones."""
+    Measured (2026-12-18, the matched layer) aspect minus field-free: +0.0126 and -0.0488 (sigma_i < sigma_o);
+    +0.0851 at 3 f_c (swapped). The isotropic layer gave +0.0477, -0.0194, +0.0600: at b = 1.5 um (0.15 R) its
+    first-order error is of the size of the traction. The signs are the claim; the sizes are asserted at half the
+    measured ones."""
     frequencies = f"{F_C / 3}:{3 * F_C}:2"
     free = _field_free_aspect(1.5e-6)
     low, high = (a - free for a in _static_scan(tmp_path, "cell", frequencies, 1.5e-6))
-    assert low > 0.024 and high < -0.0097, (low, high)
+    assert low > 0.0063 and high < -0.0244, (low, high)
     (swapped,) = (a - free for a in _static_scan(tmp_path, "swapped", f"{3 * F_C}:{3 * F_C}:1", 1.5e-6, SWAPPED))
-    assert swapped > 0.030, swapped
+    assert swapped > 0.042, swapped
 
 
 @pytest.mark.slow
@@ -109,7 +111,7 @@ def test_static_scan_reproduces_the_validation_table(tmp_path):
     Prolate below, oblate above f_c for sigma_i < sigma_o."""
     free = _field_free_aspect(7.5e-7)
     assert free == pytest.approx(0.99910, abs=1e-5)
-    normal_only = ["field.tangential_stress=ignore"]  # the table's mechanics (0.10 and before)
+    normal_only = ["field.tangential_stress=ignore", "field.membrane_layer=isotropic"]  # the table's (0.10) model
     cell = _static_scan(tmp_path, "cell", "1e5:1e6:2", 7.5e-7, normal_only)
     swapped = _static_scan(tmp_path, "swapped", "1e5:1e6:2", 7.5e-7, [*SWAPPED, *normal_only])
     np.testing.assert_allclose(cell, [1.0433, 0.9889], atol=1.5e-4)

@@ -133,8 +133,9 @@ def test_weak_field_deformation_against_small_deformation_theory():
 @pytest.mark.slow
 def test_weak_ac_deformation_with_the_tension_against_small_deformation_theory():
     """At 500 kHz, 1 kV/m the normal traction alone pulls prolate, with the balancing tension oblate; the flow's
-    equilibrium follows (V10.1) with the traction it feels (validation.md §10). Measured: u2 = -0.01449 against
-    -0.01410 (+2.8 %) with the tension, +0.00867 against +0.00809 (+7.2 %) without."""
+    equilibrium follows (V10.1) with the traction it feels (validation.md §10). Measured (2026-12-18, the matched
+    layer): u2 = -0.01511 against -0.01469 (+2.9 %) with the tension, +0.00451 against +0.00421 (+7.2 %) without
+    (the isotropic layer: -0.01449 / -0.01410 and +0.00867 / +0.00809). The signs are asserted at half the sizes."""
     from electrovesicle.fem.maxwell_stress import legendre_amplitudes
     from electrovesicle.stepping.equilibrium import solve_equilibrium
 
@@ -152,7 +153,7 @@ def test_weak_ac_deformation_with_the_tension_against_small_deformation_theory()
         t2 = legendre_amplitudes(np.arctan2(points[:, 0], points[:, 1]), coupling.applied)[1]
         u2 = _p2_shape_amplitude(problem, eq.u) - u2_rest
         ratio[mode] = u2 / (t2 * R**3 / (k * 4 * (6 + gamma * R**2 / k)))
-        assert (u2 > 0.005) if mode == "ignore" else (u2 < -0.005), (mode, u2)
+        assert (u2 > 0.0022) if mode == "ignore" else (u2 < -0.0075), (mode, u2)
     assert abs(ratio["tension"] - 1) < 0.07 and abs(ratio["ignore"] - 1) < 0.15, ratio
 
 

@@ -131,8 +131,9 @@ def test_every_quick_target_runs_end_to_end(tmp_path, name):
 
 @pytest.mark.slow
 def test_quick_ramp_target_in_maxwell_mode(tmp_path):
-    """At 70 kV/m the Maxwell traction breaks the coarse diffuse interface (validation.md §11): the level fails,
-    and the command must say so (exit 3, FAILED in the table) after writing every other output."""
+    """At 70 kV/m on the quick mesh (h = 2 b) the Maxwell level fails (validation.md §11; measured: no step down to
+    dt_min passes at t = 0.14 s, aspect 1.057, with the matched layer; with the isotropic one the interface broke at
+    t = 1.0 s), and the command must say so (exit 3, FAILED in the table) after writing every other output."""
     out = tmp_path / "rep"
     code = main(["reproduce", "fig6", "--quick", "--model", "maxwell", "--out", str(out), "--no-progress"])
     table = (out / "fig6" / "comparison.md").read_text()

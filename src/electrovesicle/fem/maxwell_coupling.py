@@ -144,7 +144,10 @@ class MaxwellCoupling:
         self.E0 = nd.E0
         self.space = ng.H1(problem.mesh, order=1)
         self.traction = ng.GridFunction(self.space)  # vertex values, k / um^3
-        self.solver = MaxwellPotentialSolver(problem.mesh, nd.half_height, self.media, nd.b) if self.E0 > 0.0 else None
+        layer = problem.config.field.membrane_layer
+        self.solver = None
+        if self.E0 > 0.0:
+            self.solver = MaxwellPotentialSolver(problem.mesh, nd.half_height, self.media, nd.b, layer=layer)
         self.vertices = np.array([v.point for v in problem.mesh.vertices])
         self.tension = problem.config.field.tangential_stress == "tension"
         self.e11 = problem.config.membrane.e11  # C/m; acts with the tension only (docs/model.md §12.9)

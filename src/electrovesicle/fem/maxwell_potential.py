@@ -9,7 +9,10 @@ Gm = sigma_m / d0 (docs/model.md §12.2):
     1 / kappa*(C) = (1 - C) / (2 kappa*_i) + (1 + C) / (2 kappa*_o) + delta(C) d0 / kappa*_m,
 
 with delta(C) = (1 - C^2)^p / (N_p b) (p = 4, N_4 = (96/105) sqrt2), so that the integral of delta across the
-tanh profile C = tanh(n / (sqrt2 b)) is 1.
+tanh profile C = tanh(n / (sqrt2 b)) is 1. That fixes the normal admittivity kappa_n; with ``membrane_layer =
+"matched"`` (the default) the layer conducts along itself with kappa_n plus two thin sheets beside the membrane
+(:mod:`electrovesicle.fem.layer_matching`, eq M6), so that its surface current is the sharp interface's and the
+first-order error in b of the isotropic layer (the bulk sees a sphere ~1.4 b too large) cancels.
 Solver units: lengths in um, potential in V, admittivities divided by sigma_o.
 """
 
@@ -22,15 +25,18 @@ from typing import Any
 import ngsolve as ng
 
 from ..model.parameters import Config
+from .layer_matching import WINDOW_POWERS, delta_norm, matching_sheets, window_norm
 from .mesh import ELECTRODES
-from .quadrature import conduction_measure
+from .quadrature import conduction_measure, sheet_measure
 
 __all__ = [
     "LeakyMedia",
     "MaxwellPotentialSolver",
     "admittivity",
+    "delta_norm",
     "membrane_delta",
     "sharp_sphere_coefficients",
+    "sheet_windows",
 ]
 
 CF = Any
@@ -88,14 +94,6 @@ class LeakyMedia:
         )
 
 
-def delta_norm(power: int) -> float:
-    """Integral of (1 - C^2)^power over n for C = tanh(n / (sqrt2 b)), in units of b: sqrt2 * 2 (2p-2)!!/(2p-1)!!."""
-    value = 2.0
-    for j in range(1, power):
-        value *= 2.0 * j / (2.0 * j + 1.0)
-    return math.sqrt(2.0) * value
-
-
 def membrane_delta(C: CF, b: float, power: int = 4) -> CF:
     """delta(C) = (1 - C^2)^power / (N b): a surface delta function of the tanh profile (1/length)."""
     s = 1.0 - C * C
@@ -117,6 +115,13 @@ def admittivity(C: CF, b: float, d0: float, kappa_i: complex, kappa_m: complex, 
     return 1.0 / resistivity
 
 
+def sheet_windows(C: CF, b: float) -> tuple[CF, CF]:
+    """The unit windows w_o(C), w_i(C) of eq (M6) (1/um): (1 - C^2)^p |C|^m / norm outside and inside C = 0."""
+    p, m = WINDOW_POWERS
+    density = (1.0 - C * C) ** p * C**m / window_norm(b)  # m even: |C|^m
+    return ng.IfPos(C, density, 0.0), ng.IfPos(C, 0.0, density)
+
+
 class MaxwellPotentialSolver:
     """Phasor potential for a phase field C (complex space if omega > 0, real if DC).
 
@@ -127,11 +132,21 @@ class MaxwellPotentialSolver:
         b: interface width (um).
         order: polynomial order of phi.
         power: exponent p of the membrane profile delta(C) ~ (1 - C^2)^p (4: resolved at h = b/2 to b).
+        layer: "matched" (tangential sheets of eq M6) or "isotropic" (eq M2 alone, before 0.13).
     """
 
     def __init__(
-        self, mesh: ng.Mesh, half_height: float, media: LeakyMedia, b: float, order: int = 2, power: int = 4
+        self,
+        mesh: ng.Mesh,
+        half_height: float,
+        media: LeakyMedia,
+        b: float,
+        order: int = 2,
+        power: int = 4,
+        layer: str = "matched",
     ) -> None:
+        if layer not in ("matched", "isotropic"):
+            raise ValueError(f"membrane layer must be 'matched' or 'isotropic', not {layer!r}")
         self.mesh, self.half_height, self.media, self.b = mesh, half_height, media, b
         self.power = power
         self.ac = media.omega > 0.0
@@ -143,6 +158,10 @@ class MaxwellPotentialSolver:
             ki, km, ko = ki.real, km.real, ko.real
         self.scaled = (ki, km, ko)
         self.d0 = media.d0 * 1.0e6  # um
+        self.sheets: tuple[complex, complex] | None = None  # (beta_o, beta_i) of eq M6, um
+        if layer == "matched":
+            beta_o, beta_i = matching_sheets(b, self.d0, (ki, km, ko), power)
+            self.sheets = (beta_o, beta_i) if self.ac else (beta_o.real, beta_i.real)
 
     def coefficient(self, C: CF) -> CF:
         """kappa*(C) / sigma_o (eq M2)."""
@@ -153,8 +172,18 @@ class MaxwellPotentialSolver:
         """phi (V) for C and the applied field amplitude E0 (V/um); +phi0 on the bottom electrode."""
         phi0 = E0 * self.half_height
         u, w = self.space.TnT()
+        gu, gw = ng.grad(u), ng.grad(w)
         a = ng.BilinearForm(self.space)
-        a += self.coefficient(C) * (ng.grad(u) * ng.grad(w)) * ng.x * conduction_measure()
+        a += self.coefficient(C) * (gu * gw) * ng.x * conduction_measure()
+        if self.sheets is not None:  # (M6): the sheets conduct along the layer only, (I - n n), n = grad C / |grad C|
+            ki, _, ko = self.scaled
+            g = ng.grad(C)
+            along = gu * gw - (g * gu) * (g * gw) / (g * g + 1e-30)
+            beta_o, beta_i = self.sheets
+            w_o, w_i = sheet_windows(C, self.b)
+            # the real parts compiled (DC assembly ~4x faster); complex constants stay outside the compiled trees
+            sheets = beta_o * ko * (w_o * along * ng.x).Compile() + beta_i * ki * (w_i * along * ng.x).Compile()
+            a += sheets * sheet_measure()
         a.Assemble()
         self.phi.Set(-phi0 * ng.y / self.half_height, ng.BND)
         rhs = self.phi.vec.CreateVector()

@@ -10,7 +10,8 @@ On the adaptive mesh's triangles the same orders are total degrees: a P2 field's
 (tests/test_triangles.py checks the residual against the energy's finite differences on triangles). Both element
 types get their rule explicitly: a type missing from ``intrules`` silently falls back to NGSolve's default order.
 The conduction coefficient (eq 36) contains C^10 and is not polynomial-exact at any practical order; it gets
-``CONDUCTION_ORDER``.
+``CONDUCTION_ORDER``. The matched layer's tangential sheets (docs/model.md eq M6) are smooth across an element at
+h <= b/2 and get ``SHEET_ORDER``.
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ import ngsolve as ng
 __all__ = [
     "CONDUCTION_ORDER",
     "CONSTRAINT_ORDER",
+    "SHEET_ORDER",
     "ENERGY_ORDER",
     "conduction_measure",
     "constraint_measure",
@@ -29,6 +31,9 @@ __all__ = [
 ENERGY_ORDER = 9
 CONDUCTION_ORDER = 14
 CONSTRAINT_ORDER = 5
+SHEET_ORDER = 6
+"""The sheets of eq (M6): orders 6, 8 and 14 give the sphere's pole TMV and t2 (validation.md §8, b = 0.5 and
+0.25 um, h = b/2) to the same four digits; order 6 assembles the AC form 1.6x faster than 14."""
 """The multiplier rows (eq 28): the volume density (1 - C)/2 and its rate times r are of degree 3 per
 direction, the area density |grad C|^2 times r of degree 5, so 3 x 3 points integrate them exactly."""
 
@@ -50,3 +55,8 @@ def constraint_measure() -> ng.comp.DifferentialSymbol:
 def conduction_measure() -> ng.comp.DifferentialSymbol:
     """dx with the rule of order CONDUCTION_ORDER."""
     return _measure(CONDUCTION_ORDER)
+
+
+def sheet_measure() -> ng.comp.DifferentialSymbol:
+    """dx with the rule of order SHEET_ORDER (the matched layer's tangential sheets)."""
+    return _measure(SHEET_ORDER)

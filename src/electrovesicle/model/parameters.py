@@ -117,6 +117,14 @@ class Field(Section):
         "traction and its pull on the curved membrane adds to the normal traction; ignore: the normal traction only",
         choices=("tension", "ignore"),
     )
+    membrane_layer: str = param(
+        "matched",
+        "-",
+        "maxwell model: matched: the diffuse membrane conducts along itself as the sharp interface does (two thin "
+        "tangential sheets beside it, docs/model.md eq M6; errors second order in b); isotropic: eq M2 alone (before "
+        "0.13; the bulk sees a sphere ~1.4 b too large)",
+        choices=("matched", "isotropic"),
+    )
     coupling: str = param(
         "monolithic",
         "-",
