@@ -93,7 +93,7 @@ def test_sphere_tmv_against_sharp_complex_formula(solutions, frequency):
 @pytest.mark.parametrize("frequency", FREQUENCIES)
 def test_sphere_traction_p2_against_leaky_dielectric_theory(solutions, frequency):
     """P2 amplitude of the normal traction (Pa at E0 = 10 kV/m) vs the three-layer t2: within T2_TOLERANCE at
-    b = 0.25 um without extrapolation (the issue asked for 5 %)."""
+    b = 0.25 um, without extrapolation."""
     t2_sharp = three_layer_t2(CELL.with_frequency(frequency), E0 * 1e6, R * 1e-6)
     error = solutions[WIDTHS[1], frequency][1] / t2_sharp - 1
     assert abs(error) < T2_TOLERANCE[frequency], (solutions[WIDTHS[1], frequency][1], t2_sharp)

@@ -21,21 +21,22 @@ import ngsolve as ng
 __all__ = [
     "CONDUCTION_ORDER",
     "CONSTRAINT_ORDER",
-    "SHEET_ORDER",
     "ENERGY_ORDER",
+    "SHEET_ORDER",
     "conduction_measure",
     "constraint_measure",
     "energy_measure",
+    "sheet_measure",
 ]
 
 ENERGY_ORDER = 9
 CONDUCTION_ORDER = 14
 CONSTRAINT_ORDER = 5
+"""The multiplier rows (eq 28): the volume density (1 - C)/2 and its rate times r are of degree 3 per
+direction, the area density |grad C|^2 times r of degree 5, so 3 x 3 points integrate them exactly."""
 SHEET_ORDER = 6
 """The sheets of eq (M6): orders 6, 8 and 14 give the sphere's pole TMV and t2 (validation.md §8, b = 0.5 and
 0.25 um, h = b/2) to the same four digits; order 6 assembles the AC form 1.6x faster than 14."""
-"""The multiplier rows (eq 28): the volume density (1 - C)/2 and its rate times r are of degree 3 per
-direction, the area density |grad C|^2 times r of degree 5, so 3 x 3 points integrate them exactly."""
 
 
 def _measure(order: int) -> ng.comp.DifferentialSymbol:
