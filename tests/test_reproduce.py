@@ -133,9 +133,11 @@ def test_every_quick_target_runs_end_to_end(tmp_path, name):
 def test_quick_ramp_target_in_maxwell_mode(tmp_path):
     """At 70 kV/m on the quick mesh (h = 2 b) the Maxwell level fails (validation.md §11; measured: no step down to
     dt_min passes at t = 0.14 s, aspect 1.057, with the matched layer; with the isotropic one the interface broke at
-    t = 1.0 s), and the command must say so (exit 3, FAILED in the table) after writing every other output."""
+    t = 1.0 s), and the command must say so (exit 3, FAILED in the table) after writing every other output.
+    The paper-mesh column only (9 s): the quick converged column's 70 kV/m level crawls to its failure in ≈ 11 min."""
     out = tmp_path / "rep"
-    code = main(["reproduce", "fig6", "--quick", "--model", "maxwell", "--out", str(out), "--no-progress"])
+    args = ["reproduce", "fig6", "--quick", "--model", "maxwell", "--mesh", "paper", "--out", str(out)]
+    code = main([*args, "--no-progress"])
     table = (out / "fig6" / "comparison.md").read_text()
     assert "field.model = maxwell" in table
     assert code == 3 and "FAILED" in table
