@@ -121,7 +121,7 @@ class Field(Section):
         "matched",
         "-",
         "maxwell model: matched: the diffuse membrane conducts along itself as the sharp interface does (two thin "
-        "tangential sheets beside it, docs/model.md eq M6; errors second order in b); isotropic: eq M2 alone (before "
+        "tangential sheets beside it, docs/model.md eq M6; no first-order error in b); isotropic: eq M2 alone (before "
         "0.13; the bulk sees a sphere ~1.4 b too large)",
         choices=("matched", "isotropic"),
     )
