@@ -21,6 +21,7 @@ Solver units: lengths in um, admittivities divided by sigma_o.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -51,11 +52,17 @@ def window_density(C: np.ndarray, side: int) -> np.ndarray:
     return np.where(side * C > 0.0, (1.0 - C * C) ** p * np.abs(C) ** m, 0.0)
 
 
-def window_norm(b: float) -> float:
-    """Integral over n of :func:`window_density` on one side (length units of b)."""
+@functools.cache
+def _window_norm_per_b() -> float:
+    """Integral over n / b of :func:`window_density` on one side (computed once: it is the same for every b)."""
     x = np.linspace(0.0, HALF_SPAN, SAMPLES)
     with np.errstate(under="ignore"):  # the tails vanish to round-off
-        return float(np.trapezoid(window_density(np.tanh(x), 1), x) * math.sqrt(2.0) * b)
+        return float(np.trapezoid(window_density(np.tanh(x), 1), x) * math.sqrt(2.0))
+
+
+def window_norm(b: float) -> float:
+    """Integral over n of :func:`window_density` on one side (length units of b)."""
+    return _window_norm_per_b() * b
 
 
 def _profile(b: float, d0: float, kappa: tuple[complex, complex, complex], power: int):
