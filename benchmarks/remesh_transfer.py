@@ -1,17 +1,19 @@
 """What a remesh keeps and costs: ten remeshes of a preset's initial state, without time stepping.
 
-Usage: python benchmarks/remesh_transfer.py [PRESET] [--b B] [--per-b N] [--rounds 10] [--set k=v ...]
+Usage: python benchmarks/remesh_transfer.py [PRESET] [--b B] [--per-b N] [--rounds 10] [--levels 3] [--set k=v ...]
 
 Each round meshes around the current C = 0 contour shifted by 0.013 um + (0, -0.05, 0, +0.05 um cycling), so that
-netgen builds a new mesh, and moves the state onto it (fem/remesh.py). Prints per round F_bm, area and volume
-relative to the start, and the seconds spent meshing (netgen and the problem's spaces and forms) and moving the
-state. Then the floor: F_bm of the *analytic* initial state on six such meshes, relative to the first mesh's (no
-transfer can do better than two discretizations of one state agree). docs/validation.md §19.
+netgen builds a new mesh, and moves the state onto it (fem/remesh.py) with ``--levels`` vectors in all, as a run
+moves its state and BDF history (3 at order 2). Prints per round F_bm, area and volume relative to the start, the
+seconds spent in netgen, on the problem's spaces and forms, and moving the state, and the peak RSS. Then the
+floor: F_bm of the *analytic* initial state on six such meshes, relative to the first mesh's (no transfer can do
+better than two discretizations of one state agree). docs/validation.md §19.
 """
 
 from __future__ import annotations
 
 import argparse
+import resource
 import time
 
 import numpy as np
@@ -37,6 +39,7 @@ def main() -> None:
     parser.add_argument("--b", type=float, default=5e-7)
     parser.add_argument("--per-b", type=float, default=6.0)
     parser.add_argument("--rounds", type=int, default=10)
+    parser.add_argument("--levels", type=int, default=3, help="vectors moved per remesh (state and history)")
     parser.add_argument("--set", action="append", default=[])
     args = parser.parse_args()
     overrides = [f"phase_field.b={args.b}", f"mesh.h_interface={args.b / args.per_b}", *args.set]
@@ -45,22 +48,28 @@ def main() -> None:
     u = problem.initial_state()
     start = problem.functionals(u)
     print(f"{args.preset}, b = {args.b:g} m, adaptive b/{args.per_b:g}: {problem.space.ndof} unknowns")
-    print("| round | F_bm rel | area rel | volume rel | mesh s | transfer s |")
-    print("|---|---|---|---|---|---|")
+    print("| round | F_bm rel | area rel | volume rel | netgen s | spaces s | transfer s | total s |")
+    print("|---|---|---|---|---|---|---|---|")
+    history = [u.copy() for _ in range(args.levels - 1)]
     for k in range(args.rounds):
         contour = observe(problem, u).contour / problem.scales.length + _shift(k)
         began = time.perf_counter()
-        new = PhaseFieldProblem(config, _moved(problem.layout, contour))
+        layout = _moved(problem.layout, contour)
+        mesh = layout.build()
+        built = time.perf_counter()
+        new = PhaseFieldProblem(config, layout, mesh)
         new.target_volume, new.target_area = problem.target_volume, problem.target_area
         meshed = time.perf_counter()
-        (u,) = transfer_vectors(problem, new, [u])
+        u, *history = transfer_vectors(problem, new, [u, *history])
         moved = time.perf_counter()
         problem = new
         f = problem.functionals(u)
         print(
             f"| {k + 1} | {f.bending_energy / start.bending_energy - 1:+.2e} | {f.area / start.area - 1:+.1e} "
-            f"| {f.volume / start.volume - 1:+.1e} | {meshed - began:.2f} | {moved - meshed:.2f} |"
+            f"| {f.volume / start.volume - 1:+.1e} | {built - began:.2f} | {meshed - built:.2f} | {moved - meshed:.2f} "
+            f"| {moved - began:.2f} |"
         )
+    print(f"peak RSS {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MiB")
     first = PhaseFieldProblem(config)
     reference = first.functionals(first.initial_state()).bending_energy
     floor = []

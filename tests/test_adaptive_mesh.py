@@ -12,7 +12,7 @@ from helpers import linearization_check
 from electrovesicle.fem.interface_mesh import InterfaceMesh
 from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.fem.remesh import remesh
-from electrovesicle.fem.transfer import evaluate, nodal_p2
+from electrovesicle.fem.transfer import _edges, evaluate, nodal_p2
 from electrovesicle.io.checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint
 from electrovesicle.model.config_io import apply_overrides, load_preset
 from electrovesicle.observe.observables import observe
@@ -71,6 +71,25 @@ def test_the_locator_evaluates_p2_fields_as_ngsolve_does():
     expected = evaluate([problem.solution.components[0], problem.solution.components[1]], problem.mesh, points)
     nodal = np.stack([nodes.values(u[:n]), nodes.values(u[n : 2 * n])])
     assert np.max(np.abs(problem.p2_locator.evaluate(nodal, points) - expected)) < 1e-12  # measured 7e-16
+
+
+def test_edges_in_ngsolves_numbering():
+    """The edges built from the triangles in numpy are NGSolve's, in its order (the P2 edge dofs follow it)."""
+    mesh = _problem().mesh
+    expected = np.array([(e.vertices[0].nr, e.vertices[1].nr) for e in mesh.edges])
+    np.testing.assert_array_equal(_edges(mesh), expected)
+
+
+def test_the_held_functionals_as_matrices_are_the_integrals():
+    """Volume and area of a C dof vector from the sparse forms equal the functionals the flow integrates."""
+    problem = _problem()
+    u = problem.initial_state()
+    rng = np.random.default_rng(3)
+    for C in (u[: problem.n_scalar], u[: problem.n_scalar] + 1e-3 * rng.standard_normal(problem.n_scalar)):
+        volume, area = problem.functionals_of_C(np.concatenate([C, u[problem.n_scalar :]]))
+        held = problem.held_functionals
+        assert held.volume(C) == pytest.approx(volume, rel=1e-12)  # measured 1.1e-14
+        assert held.area(C) == pytest.approx(area, rel=1e-12)
 
 
 def test_ten_remeshes_hold_area_and_volume_and_bending_energy():

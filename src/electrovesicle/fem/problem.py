@@ -29,7 +29,7 @@ from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .observation import Observation
 from .potential_coupling import PotentialCoupling
 from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
-from .transfer import NodalP2, P2Locator, nodal_p2, p2_locator
+from .transfer import HeldFunctionals, NodalP2, P2Locator, held_functionals, nodal_p2, p2_locator
 
 CF = Any  # an ngsolve CoefficientFunction (or a float)
 
@@ -202,8 +202,15 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         """Evaluation of the scalar space's fields at any points, from their nodal values (a remesh's source)."""
         return p2_locator(self.scalar_space, self.p2_nodes)
 
+    @cached_property
+    def held_functionals(self) -> HeldFunctionals:
+        """The volume and area functionals as matrices on this mesh (a remesh's source and target)."""
+        return held_functionals(self.scalar_space, self.outer_value(), self.nd.b, self.dx_constraint)
+
     def outer_value(self) -> np.ndarray:
         """Dof vector of C = 1 in the scalar space (its Dirichlet dofs are C's box values, paper §5.1)."""
+        if isinstance(self.layout, InterfaceMesh):  # exact nodal dofs (Set leaves round-off in the edge dofs)
+            return self.p2_nodes.dofs(np.ones(self.n_scalar))
         one = ng.GridFunction(self.scalar_space)
         one.Set(1.0)
         return np.array(one.vec.FV().NumPy(), copy=True)
@@ -233,21 +240,28 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
             self.solution.components[5].vec.data = self.project_S(gC, self.solution.components[4])
         return self.get_solution()
 
+    @cached_property
+    def _mass_inverse(self) -> ng.BaseMatrix:
+        """Inverse of the L2(r) mass matrix of the scalar space on its free dofs (built once per mesh)."""
+        X, q = self.scalar_space.TnT()
+        free = self.scalar_space.FreeDofs()
+        if isinstance(self.layout, InterfaceMesh):
+            # X q r is quintic on straight triangles: the constraint rule is exact, and half the energy rule's cost.
+            # A mass matrix is spectrally equivalent to its diagonal: Jacobi-CG reaches round-off (5e-14 from the
+            # sparse Cholesky solve) in ~140 iterations, 0.12 s against 0.34 s at 158 k unknowns (after a remesh)
+            mass = ng.BilinearForm(X * q * self.r * self.dx_constraint).Assemble()
+            return CGSolver(mass.mat, mass.mat.CreateSmoother(free), tol=MASS_CG_TOL, maxiter=MASS_CG_MAXITER)
+        # the box meshes keep their energy rule and UMFPACK, so their results stay those of earlier versions to the bit
+        mass = ng.BilinearForm(X * q * self.r * self.dx).Assemble()
+        return mass.mat.Inverse(free, inverse="umfpack")
+
     def _project(self, source: ng.CoefficientFunction, flux: ng.CoefficientFunction | None = None) -> ng.BaseVector:
         """L2(r) projection onto the scalar space with zero box values: (X, q) = (source, q) - (flux, grad q)."""
-        X, q = self.scalar_space.TnT()
-        mass = ng.BilinearForm(X * q * self.r * self.dx).Assemble()
+        q = self.scalar_space.TestFunction()
         integrand = source * q if flux is None else source * q - flux * ng.grad(q)
         rhs = ng.LinearForm(integrand * self.r * self.dx).Assemble()
         out = rhs.vec.CreateVector()
-        free = self.scalar_space.FreeDofs()
-        if isinstance(self.layout, InterfaceMesh):
-            # a mass matrix is spectrally equivalent to its diagonal: Jacobi-CG reaches round-off (5e-14 from the
-            # sparse Cholesky solve) in ~140 iterations, 0.12 s against 0.34 s at 158 k unknowns (after a remesh)
-            inverse = CGSolver(mass.mat, mass.mat.CreateSmoother(free), tol=MASS_CG_TOL, maxiter=MASS_CG_MAXITER)
-            out.data = inverse * rhs.vec
-        else:  # the box meshes keep UMFPACK, so their results stay those of earlier versions to the bit
-            out.data = mass.mat.Inverse(free, inverse="umfpack") * rhs.vec
+        out.data = self._mass_inverse * rhs.vec
         return out
 
     def project_P(self, C: ng.GridFunction) -> ng.BaseVector:

@@ -63,8 +63,9 @@ def transfer_vectors(old: PhaseFieldProblem, new: PhaseFieldProblem, vectors: li
         C = v[:n_new]
         C[fixed] = one[fixed]  # the box values of C and P exactly (paper §5.1)
         v[n_new : 2 * n_new][fixed] = 0.0
-        volume, area = old.functionals_of_C(u)
-        v[:n_new] = restore_constraints(C, nodes, new.scalar_space, volume, area, new.nd.b, new.integrate_many)
+        old_C = u[:n_old]
+        volume, area = old.held_functionals.volume(old_C), old.held_functionals.area(old_C)
+        v[:n_new] = restore_constraints(C, nodes, new.held_functionals, volume, area)
         out.append(v)
     out[0] = new.consistent_state(out[0])
     return out

@@ -27,13 +27,14 @@ from dataclasses import dataclass
 
 import ngsolve as ng
 import numpy as np
+from scipy import sparse
 from scipy.spatial import cKDTree
 
-from . import forms
-
 __all__ = [
+    "HeldFunctionals",
     "NodalP2",
     "P2Locator",
+    "held_functionals",
     "nodal_p2",
     "p2_locator",
     "profile_argument",
@@ -83,16 +84,38 @@ class NodalP2:
         return out
 
 
+EDGE_PROBES = 64
+"""Edges whose vertices are compared with NGSolve's when its edge numbering is reproduced (:func:`_edges`)."""
+
+
+def _edges(mesh: ng.Mesh) -> np.ndarray:
+    """Vertex numbers (nedge, 2) of the mesh's edges in NGSolve's numbering.
+
+    netgen's topology numbers the edges as the sorted pairs (v0 < v1) in lexicographic order: built that way from
+    the triangles in numpy, checked against NGSolve's count and a spread of its edges, else read edge by edge.
+    """
+    triangles = mesh.ngmesh.Elements2D().NumPy()["nodes"].astype(np.int64) - 1  # netgen is 1-based
+    pairs = np.sort(triangles[:, [0, 1, 1, 2, 0, 2]].reshape(-1, 2), axis=1)
+    keys = np.unique(pairs[:, 0] * mesh.nv + pairs[:, 1])
+    edges = np.column_stack([keys // mesh.nv, keys % mesh.nv])
+    if len(edges) == mesh.nedge:
+        probes = np.unique(np.linspace(0, len(edges) - 1, EDGE_PROBES).astype(int))
+        ngsolve_pairs = [sorted(v.nr for v in mesh[ng.NodeId(ng.EDGE, int(i))].vertices) for i in probes]
+        if np.array_equal(np.array(ngsolve_pairs), edges[probes]):
+            return edges
+    return np.array([(e.vertices[0].nr, e.vertices[1].nr) for e in mesh.edges], dtype=np.int64).reshape(-1, 2)
+
+
 def nodal_p2(space: ng.FESpace) -> NodalP2:
     """:class:`NodalP2` of an order-2 H1 space on a triangle mesh (vertex dofs first, one dof per edge after)."""
     mesh = space.mesh
-    if any(el.type != ng.ET.TRIG for el in mesh.Elements(ng.VOL)):
+    if np.any(mesh.ngmesh.Elements2D().NumPy()["type"] != int(ng.ET.TRIG)):
         raise ValueError("nodal P2 transfer needs a triangle mesh")
     nv = mesh.nv
-    edges = np.array([(e.vertices[0].nr, e.vertices[1].nr) for e in mesh.edges], dtype=np.int64).reshape(-1, 2)
+    edges = _edges(mesh)
     if space.ndof != nv + len(edges) or space.GetDofNrs(ng.NodeId(ng.EDGE, 0))[0] != nv:
         raise ValueError("nodal P2 transfer needs H1 order 2 with the edge dofs after the vertex dofs")
-    vertices = np.array([v.point for v in mesh.vertices], dtype=float)
+    vertices = np.array(mesh.ngmesh.Coordinates()[:nv, :2], dtype=float)  # NGSolve's vertex i is netgen's point i
     probe = ng.GridFunction(space)
     probe.vec[:] = 0.0
     probe.vec[nv] = 1.0  # the first edge's bubble
@@ -108,8 +131,9 @@ class P2Locator:
 
     NGSolve's point search costs ~8 us per point (0.43 s for the 55 k nodes of a b/6 mesh); here the candidate
     triangles are the nearest centroids (a k-d tree), the barycentric coordinates are computed for all of them at
-    once, and the P2 Lagrange basis sum_i f_i l_i (2 l_i - 1) + sum_(a<b) 4 f_ab l_a l_b is evaluated in numpy.
-    Points in none of the candidates (rare; near strongly graded elements) go to NGSolve's search.
+    once, and the P2 Lagrange basis sum_i f_i l_i (2 l_i - 1) + sum_(a<b) 4 f_ab l_a l_b becomes a sparse matrix
+    (six weights per point) that maps every field at once. Points in none of the candidates (rare; near strongly
+    graded elements) get their element from NGSolve's search.
     """
 
     space: ng.FESpace
@@ -138,30 +162,29 @@ class P2Locator:
         rows = np.arange(len(points))
         return candidates[rows, best], lam[rows, best], worst[rows, best] >= -INSIDE_TOL
 
-    def evaluate(self, nodal: np.ndarray, points: np.ndarray) -> np.ndarray:
-        """Values (m, n) at points (n, 2) of the m P2 fields with nodal values ``nodal`` (m, n_nodes)."""
+    def matrix(self, points: np.ndarray) -> sparse.csr_matrix:
+        """The sparse map (n, n_nodes) from nodal values to the values at points (n, 2): six P2 weights a row."""
         element, lam, found = self._locate(points, CANDIDATES[0])
         if not found.all():  # a wider search for the few points outside their nearest centroids' triangles
             retry = np.flatnonzero(~found)
             element[retry], lam[retry], found[retry] = self._locate(points[retry], CANDIDATES[1])
-        f_v = nodal[:, self.vertices[element]]  # (m, n, 3)
-        f_e = nodal[:, self.pair_nodes[element]]
+        if not found.all():  # the rest by NGSolve's search (its element numbers are the netgen mesh's)
+            rest = np.flatnonzero(~found)
+            located = self.space.mesh(points[rest, 0].copy(), points[rest, 1].copy())
+            element[rest] = np.asarray(located["nr"])
+            if np.any(element[rest] < 0):
+                raise ValueError("a point to interpolate at lies outside the mesh")
+            lam[rest] = self._barycentric(points[rest], element[rest, None])[:, 0]
         l0, l1, l2 = lam[:, 0], lam[:, 1], lam[:, 2]
-        out = (f_v * (lam * (2.0 * lam - 1.0))).sum(axis=-1)
-        out += 4.0 * (f_e[..., 0] * l0 * l1 + f_e[..., 1] * l1 * l2 + f_e[..., 2] * l0 * l2)
-        if not found.all():
-            out[:, ~found] = self._searched(nodal, points[~found])
-        return out
+        weights = np.column_stack([lam * (2.0 * lam - 1.0), 4.0 * l0 * l1, 4.0 * l1 * l2, 4.0 * l0 * l2])
+        columns = np.concatenate([self.vertices[element], self.pair_nodes[element]], axis=1)
+        rows = np.repeat(np.arange(len(points)), 6)
+        shape = (len(points), len(self.nodes.points))
+        return sparse.csr_matrix((weights.ravel(), (rows, columns.ravel())), shape=shape)
 
-    def _searched(self, nodal: np.ndarray, points: np.ndarray) -> np.ndarray:
-        """The same values by NGSolve's point search (the fallback), one P2 GridFunction per field."""
-        located = self.space.mesh(points[:, 0].copy(), points[:, 1].copy())
-        gf = ng.GridFunction(self.space)
-        out = np.empty((len(nodal), len(points)))
-        for i, values in enumerate(nodal):
-            gf.vec.FV().NumPy()[:] = self.nodes.dofs(values)
-            out[i] = np.asarray(gf(located)).reshape(len(points))
-        return out
+    def evaluate(self, nodal: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """Values (m, n) at points (n, 2) of the m P2 fields with nodal values ``nodal`` (m, n_nodes)."""
+        return np.asarray((self.matrix(points) @ np.asarray(nodal).T).T)
 
 
 def p2_locator(space: ng.FESpace, nodes: NodalP2) -> P2Locator:
@@ -201,48 +224,64 @@ def evaluate(fields: list[ng.CoefficientFunction], mesh: ng.Mesh, points: np.nda
     return values.T.copy()
 
 
-def restore_constraints(
-    C: np.ndarray,
-    nodes: NodalP2,
-    grad_C_space: ng.FESpace,
-    volume: float,
-    area: float,
-    b: float,
-    integrate_many,
-) -> np.ndarray:
+@dataclass(frozen=True)
+class HeldFunctionals:
+    """The volume and area functionals (eqs 25, 26; solver units, without 2 pi) of P2 dof vectors, as matrices.
+
+    volume(C) = weights . (one - C) / 2 and area(C) = k C . K C with k = 3 b / (2 sqrt2), K the stiffness
+    matrix of grad u . grad v r, weights the vector of v r and one the dofs of 1 (1 - C vanishes away from the
+    membrane, so the volume carries no cancellation against the box's). The integrands are cubic on straight
+    triangles, so the constraint rule (order 5) integrates them exactly: these are the functionals the flow holds,
+    to round-off, at the cost of a few sparse products instead of a pass over the mesh per value.
+    """
+
+    stiffness: sparse.csr_matrix
+    weights: np.ndarray
+    one: np.ndarray
+    b: float
+
+    @property
+    def area_coefficient(self) -> float:
+        """k = 3 b / (2 sqrt2), the area density's coefficient (forms.area_density)."""
+        return 3.0 * self.b / (2.0 * np.sqrt(2.0))
+
+    def volume(self, C: np.ndarray) -> float:
+        """Volume functional of the C dofs (eq 25)."""
+        return 0.5 * float(self.weights @ (self.one - C))
+
+    def area(self, C: np.ndarray) -> float:
+        """Area functional of the C dofs (eq 26, gradient form)."""
+        return self.area_coefficient * float(C @ (self.stiffness @ C))
+
+
+def held_functionals(space: ng.FESpace, one: np.ndarray, b: float, dx: ng.comp.DifferentialSymbol) -> HeldFunctionals:
+    """:class:`HeldFunctionals` of a scalar H1 space with dofs ``one`` of 1, and the constraint rows' ``dx``."""
+    u, v = space.TnT()
+    stiffness = ng.BilinearForm(ng.grad(u) * ng.grad(v) * ng.x * dx).Assemble()
+    weights = ng.LinearForm(v * ng.x * dx).Assemble()
+    rows, cols, values = stiffness.mat.COO()
+    matrix = sparse.csr_matrix((np.asarray(values), (np.asarray(rows), np.asarray(cols))), shape=(space.ndof,) * 2)
+    return HeldFunctionals(matrix, np.array(weights.vec.FV().NumPy(), copy=True), one, b)
+
+
+def restore_constraints(C: np.ndarray, nodes: NodalP2, held: HeldFunctionals, volume: float, area: float) -> np.ndarray:
     """C dofs with the volume and area functionals (eq 25, 26; without 2 pi) moved back to ``volume``, ``area``.
 
     Args:
         C: dof vector of C on the new mesh (free and fixed dofs; the corrections vanish on the box).
         nodes: the new space's nodes.
-        grad_C_space: the new scalar space.
+        held: the new space's functionals.
         volume, area: the values to restore (solver units, over 2 pi).
-        b: interface width (solver units).
-        integrate_many: the problem's integrator (a list of integrands -> a list of values).
     """
     values = nodes.values(C)
     w1 = nodes.dofs(1.0 - values**2)
     w2 = nodes.dofs(values * (1.0 - values**2))
-    gC, g1, g2 = (ng.GridFunction(grad_C_space) for _ in range(3))
-    gC.vec.FV().NumPy()[:] = C
-    g1.vec.FV().NumPy()[:] = w1
-    g2.vec.FV().NumPy()[:] = w2
-    k = 3.0 * b / (2.0 * np.sqrt(2.0))  # area density coefficient (forms.area_density)
-    r = ng.x
-    dC, d1, d2 = ng.grad(gC), ng.grad(g1), ng.grad(g2)
-    V0, A0, I1, I2, B1, B2, B11, B12, B22 = integrate_many(
-        [
-            forms.volume_density(gC) * r,
-            forms.area_density(dC, b) * r,
-            g1 * r,
-            g2 * r,
-            k * (dC * d1) * r,
-            k * (dC * d2) * r,
-            k * (d1 * d1) * r,
-            k * (d1 * d2) * r,
-            k * (d2 * d2) * r,
-        ]
-    )
+    k, K, weights = held.area_coefficient, held.stiffness, held.weights
+    K1, K2 = K @ w1, K @ w2
+    V0, A0 = held.volume(C), held.area(C)
+    I1, I2 = float(weights @ w1), float(weights @ w2)
+    B1, B2 = k * float(C @ K1), k * float(C @ K2)
+    B11, B12, B22 = k * float(w1 @ K1), k * float(w1 @ K2), k * float(w2 @ K2)
     s = e = 0.0
     for _ in range(CORRECTION_ITERATIONS):
         f_v = V0 - 0.5 * (s * I1 + e * I2) - volume
