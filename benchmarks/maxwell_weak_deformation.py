@@ -60,7 +60,9 @@ def main() -> None:
             problem = PhaseFieldProblem(config)
             eq = solve_equilibrium(problem, problem.initial_state())
             coupling = problem.maxwell
-            assert coupling is not None and coupling.applied is not None
+            assert coupling is not None
+            coupling.update(eq.u)  # the traction felt at the equilibrium, on its contour's points
+            assert coupling.applied is not None
             points, _, _ = coupling.contour(eq.u)
             t2 = legendre_amplitudes(np.arctan2(points[:, 0], points[:, 1]), coupling.applied)[1]
             k, R, gamma = config.membrane.k, config.geometry.R0, config.constraints.tension

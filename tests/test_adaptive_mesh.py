@@ -17,6 +17,7 @@ from electrovesicle.io.checkpoint import CHECKPOINT_FILE, Checkpointer, load_che
 from electrovesicle.model.config_io import apply_overrides, load_preset
 from electrovesicle.observe.observables import observe
 from electrovesicle.simulation.driver import simulate
+from electrovesicle.stepping.equilibrium import solve_equilibrium
 from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
 ADAPTIVE = ["mesh.kind=adaptive", "phase_field.b=1e-6", "mesh.h_interface=5e-7", "mesh.band=3", "time.dt0=1.0"]
@@ -29,6 +30,15 @@ MOVING = [
     "mesh.remesh_fraction=0.2",
 ]
 """A prolate start relaxing toward the sphere: its poles move by ~1 um, so the run remeshes."""
+SMALL_DEFORMATION_AT_B1 = [
+    "membrane.c0=0",
+    "constraints.area=free",
+    "constraints.tension=1e-8",
+    "constraints.volume=fixed",
+    "geometry.W=1e-4",
+    "geometry.L=1e-4",
+]
+"""The small-deformation constraints (area free at gamma R^2 / k = 10) in a 5 R box."""
 
 
 def _problem(extra: list[str] | None = None) -> PhaseFieldProblem:
@@ -130,6 +140,49 @@ def test_residual_is_the_energy_gradient_on_triangles():
         return problem.functionals(problem.initial_state(C)).bending_energy / problem.scales.energy / (2 * np.pi)
 
     assert_gradient_matches_energy(problem, problem.initial_state(C0), energy, C0, v)
+
+
+@pytest.mark.parametrize("functional", ["paper", "localized"])
+def test_the_volume_multiplier_row_is_the_volume_gradient(functional):
+    """With dp held, the C row is the gradient of F_bm + dp V for either volume density (the localized one is
+    cubic in C: its rows need the energy rule)."""
+    extra = ["constraints.volume=fixed", "constraints.area=free", f"constraints.volume_functional={functional}"]
+    problem = _problem(extra)
+    u0 = problem.initial_state()
+    n, dp = problem.n_scalar, 0.7
+    rng = np.random.default_rng(4)
+    free = np.array(problem.scalar_space.FreeDofs(), dtype=bool)
+    C0 = u0[:n] + 1e-2 * rng.standard_normal(n) * free
+    v = rng.standard_normal(n) * free
+
+    def energy(C):
+        u = problem.initial_state(C)
+        bending = problem.functionals(u).bending_energy / problem.scales.energy / (2 * np.pi)
+        return bending + dp * problem.functionals_of_C(u)[0]
+
+    u = problem.initial_state(C0)
+    u[2 * n] = dp
+    assert_gradient_matches_energy(problem, u, energy, C0, v)
+
+
+def test_with_the_area_free_the_paper_volume_leaks_to_the_far_field_and_the_localized_one_does_not():
+    """At a fixed tension a diffuse vesicle lowers gamma A by shrinking; eq (25) lets a uniform shift of the far
+    field hold the volume it gives up (validation.md §10: 23 % at b = 0.5 um in a 10 R box), the localized
+    density counts no volume there. b = 1 um, 5 R box: measured 0.21 of V0 beyond 2 R, and 2.9e-6."""
+    far_volume = {}
+    for functional in ("paper", "localized"):
+        extra = [*SMALL_DEFORMATION_AT_B1, f"constraints.volume_functional={functional}"]
+        problem = _problem(extra)
+        eq = solve_equilibrium(problem, problem.initial_state())
+        assert eq.converged
+        problem.set_solution(eq.u)
+        C = problem.solution.components[0]
+        R = problem.nd.R0
+        beyond = ng.IfPos(ng.x * ng.x + ng.y * ng.y - (2.0 * R) ** 2, 1.0, 0.0)
+        far = ng.Integrate(0.5 * (1.0 - C) * ng.x * beyond, problem.mesh, order=9)
+        far_volume[functional] = float(far) / (2.0 * R**3 / 3.0)  # of the sphere's V0 / (2 pi)
+    assert far_volume["paper"] > 0.1
+    assert abs(far_volume["localized"]) < 1e-4
 
 
 def test_linearization_on_triangles_matches_finite_differences():

@@ -17,10 +17,12 @@ __all__ = [
     "bending_energy_density",
     "bending_reaction",
     "gamma3",
+    "localized_volume_density",
     "multiplier_columns",
     "p_equation",
     "phase_equation",
     "volume_density",
+    "volume_slope",
 ]
 
 CF = Any  # an ngsolve CoefficientFunction (or a float)
@@ -60,6 +62,22 @@ def volume_density(C: CF) -> CF:
     return 0.5 * (1.0 - C)
 
 
+def localized_volume_density(C: CF) -> CF:
+    """Inner-volume density (1 - f(C)) / 2 with f(C) = (3C - C^3) / 2, i.e. (1 - C)^2 (2 + C) / 4 (docs/model.md
+    §3.1, eq V').
+
+    f is odd with f(+-1) = +-1 and f'(+-1) = 0, so across a tanh profile it counts the same volume as eq (25) to
+    first order in b, but a small uniform shift of C away from the membrane changes it only quadratically: the
+    far field cannot hold volume (with the area free at a fixed tension, eq 25's far field does; validation.md §10).
+    """
+    return 0.25 * (1.0 - C) * (1.0 - C) * (2.0 + C)
+
+
+def volume_slope(C: CF, localized: bool) -> CF:
+    """d(volume density)/dC: -1/2 for eq (25), -(3/4)(1 - C^2) for :func:`localized_volume_density`."""
+    return -0.75 * (1.0 - C * C) if localized else -0.5
+
+
 def area_density(grad_C: CF, b: float) -> CF:
     """Area density (3 b / (2 sqrt2)) |grad C|^2, the gradient form of eq (26) (used in L_2, eq 28)."""
     return 3.0 * b / (2.0 * SQRT2) * (grad_C * grad_C)
@@ -86,20 +104,27 @@ def phase_equation(
     surface_tension: CF,
     b: float,
     c0: float,
+    slope: CF | None = None,
 ) -> CF:
     """Weak form of the gradient flow dC/dt = -dF/dC (eqs 30-33, 45 second line), field-free part.
 
     dC/dt v - grad P . grad v + F_1 v + F_2 . grad v with
-    F_1 = (P / b^2)(1 - 3C^2 + sqrt2 c0 b C) - dp / 2 and F_2 = (3 sqrt2 / 2) b gamma grad C.
+    F_1 = (P / b^2)(1 - 3C^2 + sqrt2 c0 b C) - dp / 2 and F_2 = (3 sqrt2 / 2) b gamma grad C; with the localized
+    volume density, ``slope`` = :func:`volume_slope` replaces -1/2.
     """
-    reaction = bending_reaction(C, P, b, c0) - 0.5 * osmotic_pressure
+    if slope is None:
+        reaction = bending_reaction(C, P, b, c0) - 0.5 * osmotic_pressure
+    else:
+        reaction = bending_reaction(C, P, b, c0) + slope * osmotic_pressure
     flux = 3.0 * SQRT2 / 2.0 * b * surface_tension * grad_C
     return dC_dt * v - grad_P * grad_v + reaction * v + flux * grad_v
 
 
-def multiplier_columns(grad_C: CF, v: CF, grad_v: CF, b: float) -> tuple[CF, CF]:
+def multiplier_columns(grad_C: CF, v: CF, grad_v: CF, b: float, slope: CF | None = None) -> tuple[CF, CF]:
     """Derivatives of :func:`phase_equation` with respect to dp and gamma (it is affine in both, eq 33).
 
-    (-v / 2, (3 sqrt2 / 2) b grad C . grad v): the Newton matrix's multiplier columns (fem/bordered.py).
+    (-v / 2, (3 sqrt2 / 2) b grad C . grad v): the Newton matrix's multiplier columns (fem/bordered.py); with the
+    localized volume density ``slope * v`` is the first.
     """
-    return -0.5 * v, 3.0 * SQRT2 / 2.0 * b * (grad_C * grad_v)
+    first = -0.5 * v if slope is None else slope * v
+    return first, 3.0 * SQRT2 / 2.0 * b * (grad_C * grad_v)

@@ -104,7 +104,9 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self.rate = ng.Parameter(0.0)
         self.r = ng.x
         self.dx = energy_measure()
-        self.dx_constraint = constraint_measure()  # exact for the multiplier rows (quadrature.py)
+        self.localized_volume = config.constraints.volume_functional == "localized"
+        # exact for the multiplier rows (quadrature.py); the localized volume density is of degree 7 with r
+        self.dx_constraint = energy_measure() if self.localized_volume else constraint_measure()
         self.domain_measure = self.integrate(self.r)  # V_1 / (2 pi)
         self.maxwell = MaxwellCoupling(self) if config.field.model == "maxwell" else None
         # V_0 / (2 pi) and A_0 / (2 pi) in solver units; Parameters, so forms built earlier see updates
@@ -116,6 +118,14 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         # the Newton matrix keeps the multipliers out of the element assembly on the triangle meshes, where that
         # assembly costs most (fem/bordered.py); the box meshes keep the full matrix, and their results to the bit
         self.bordered = isinstance(self.layout, InterfaceMesh)
+
+    def volume_density(self, C: CF) -> CF:
+        """The inner-volume density of ``constraints.volume_functional`` (eq 25, or the localized one)."""
+        return forms.localized_volume_density(C) if self.localized_volume else forms.volume_density(C)
+
+    def volume_slope(self, C: CF) -> CF | None:
+        """d(volume density)/dC for the localized density; None for eq (25), whose -1/2 the forms write out."""
+        return forms.volume_slope(C, True) if self.localized_volume else None
 
     def integrate(self, integrand: ng.CoefficientFunction) -> float:
         """Integral over the half plane (no 2 pi) with the forms' quadrature rule."""
@@ -188,7 +198,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self.solution.components[3].vec[:] = 0.0
         u = self.get_solution()
         C_cf = self.solution.components[0]
-        self.target_volume = self.integrate(forms.volume_density(C_cf) * self.r)
+        self.target_volume = self.integrate(self.volume_density(C_cf) * self.r)
         self.target_area = self.integrate(forms.area_density(ng.grad(C_cf), self.nd.b) * self.r)
         return u
 
@@ -205,7 +215,9 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
     @cached_property
     def held_functionals(self) -> HeldFunctionals:
         """The volume and area functionals as matrices on this mesh (a remesh's source and target)."""
-        return held_functionals(self.scalar_space, self.outer_value(), self.nd.b, self.dx_constraint)
+        return held_functionals(
+            self.scalar_space, self.outer_value(), self.nd.b, self.dx_constraint, self.localized_volume
+        )
 
     def outer_value(self) -> np.ndarray:
         """Dof vector of C = 1 in the scalar space (its Dirichlet dofs are C's box values, paper §5.1)."""
@@ -225,7 +237,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self.set_solution(u)
         C = self.solution.components[0]
         volume, area = self.integrate_many(
-            [forms.volume_density(C) * self.r, forms.area_density(ng.grad(C), self.nd.b) * self.r]
+            [self.volume_density(C) * self.r, forms.area_density(ng.grad(C), self.nd.b) * self.r]
         )
         return volume, area
 
@@ -292,7 +304,9 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         v, q, *field_test = test
         dC_dt = self.rate * C + self.history
         r, dx = self.r, self.dx
-        a += forms.phase_equation(dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0) * r * dx
+        slope = self.volume_slope(C)
+        flow = forms.phase_equation(dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0, slope)
+        a += flow * r * dx
         a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
         if self.electric is not None:
             phi, w = field[0], field_test[0]
@@ -312,12 +326,14 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         """Integrands (without r) of the volume and area rows (eq 28), integrated with ``dx_constraint``."""
         nd, config = self.nd, self.config
         dC_dt = self.rate * C + self.history
-        volume_excess = forms.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
+        volume_excess = self.volume_density(C) - self._target_volume / self.domain_measure  # L_1, eq (28)
         mode = config.constraints.volume
         if mode == "fixed":
             volume_row = volume_excess
         elif mode == "penalty":
-            volume_row = -0.5 * dC_dt + 0.25 * nd.c1 * volume_excess
+            slope = self.volume_slope(C)
+            rate = -0.5 * dC_dt if slope is None else slope * dC_dt  # dV/dt's density
+            volume_row = rate + 0.25 * nd.c1 * volume_excess
         else:
             volume_row = dp / self.domain_measure
         if config.constraints.area == "fixed":

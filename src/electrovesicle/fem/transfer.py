@@ -17,7 +17,8 @@ C - tanh(psi) (zero except there) is interpolated as it is.
 
 The interpolation moves the volume functional by ~1e-6 and the area functional by ~1e-4 relative. Both are held
 by the flow (eq 28), so each transferred level gets them back exactly: C + s (1 - C^2) + e C (1 - C^2), with the
-two scalars solved from the (linear) volume and (quadratic) area conditions. (1 - C^2) changes the volume and
+two scalars solved from the volume (linear in C for eq 25, cubic for the localized density) and the (quadratic)
+area conditions. (1 - C^2) changes the volume and
 C (1 - C^2), odd across the interface, mostly the area; both vanish away from the interface.
 """
 
@@ -30,8 +31,11 @@ import numpy as np
 from scipy import sparse
 from scipy.spatial import cKDTree
 
+from . import forms
+
 __all__ = [
     "HeldFunctionals",
+    "LocalizedVolume",
     "NodalP2",
     "P2Locator",
     "held_functionals",
@@ -239,6 +243,7 @@ class HeldFunctionals:
     weights: np.ndarray
     one: np.ndarray
     b: float
+    localized: LocalizedVolume | None = None  # the volume of constraints.volume_functional = "localized"
 
     @property
     def area_coefficient(self) -> float:
@@ -246,22 +251,55 @@ class HeldFunctionals:
         return 3.0 * self.b / (2.0 * np.sqrt(2.0))
 
     def volume(self, C: np.ndarray) -> float:
-        """Volume functional of the C dofs (eq 25)."""
+        """Volume functional of the C dofs (eq 25, or the localized density's)."""
+        if self.localized is not None:
+            return self.localized.volume(C)
         return 0.5 * float(self.weights @ (self.one - C))
+
+    def volume_slopes(self, C: np.ndarray, directions: tuple[np.ndarray, ...]) -> list[float]:
+        """Derivatives of the volume functional at C along the dof vectors ``directions``."""
+        if self.localized is not None:
+            return self.localized.slopes(C, directions)
+        return [-0.5 * float(self.weights @ w) for w in directions]
 
     def area(self, C: np.ndarray) -> float:
         """Area functional of the C dofs (eq 26, gradient form)."""
         return self.area_coefficient * float(C @ (self.stiffness @ C))
 
 
-def held_functionals(space: ng.FESpace, one: np.ndarray, b: float, dx: ng.comp.DifferentialSymbol) -> HeldFunctionals:
+class LocalizedVolume:
+    """The volume functional of :func:`~electrovesicle.fem.forms.localized_volume_density` (cubic in C: integrated
+    with the constraint rows' rule, which is exact for it, rather than written as matrices)."""
+
+    def __init__(self, space: ng.FESpace, dx: ng.comp.DifferentialSymbol) -> None:
+        self.mesh, self.dx = space.mesh, dx
+        self.C, self.w1, self.w2 = (ng.GridFunction(space) for _ in range(3))
+
+    def volume(self, C: np.ndarray) -> float:
+        self.C.vec.FV().NumPy()[:] = C
+        return float(ng.Integrate(forms.localized_volume_density(self.C) * ng.x * self.dx, self.mesh))
+
+    def slopes(self, C: np.ndarray, directions: tuple[np.ndarray, ...]) -> list[float]:
+        self.C.vec.FV().NumPy()[:] = C
+        slope = forms.volume_slope(self.C, True)
+        out = []
+        for w, gf in zip(directions, (self.w1, self.w2), strict=False):
+            gf.vec.FV().NumPy()[:] = w
+            out.append(float(ng.Integrate(slope * gf * ng.x * self.dx, self.mesh)))
+        return out
+
+
+def held_functionals(
+    space: ng.FESpace, one: np.ndarray, b: float, dx: ng.comp.DifferentialSymbol, localized: bool = False
+) -> HeldFunctionals:
     """:class:`HeldFunctionals` of a scalar H1 space with dofs ``one`` of 1, and the constraint rows' ``dx``."""
     u, v = space.TnT()
     stiffness = ng.BilinearForm(ng.grad(u) * ng.grad(v) * ng.x * dx).Assemble()
     weights = ng.LinearForm(v * ng.x * dx).Assemble()
     rows, cols, values = stiffness.mat.COO()
     matrix = sparse.csr_matrix((np.asarray(values), (np.asarray(rows), np.asarray(cols))), shape=(space.ndof,) * 2)
-    return HeldFunctionals(matrix, np.array(weights.vec.FV().NumPy(), copy=True), one, b)
+    volume = LocalizedVolume(space, dx) if localized else None
+    return HeldFunctionals(matrix, np.array(weights.vec.FV().NumPy(), copy=True), one, b, volume)
 
 
 def restore_constraints(C: np.ndarray, nodes: NodalP2, held: HeldFunctionals, volume: float, area: float) -> np.ndarray:
@@ -276,17 +314,19 @@ def restore_constraints(C: np.ndarray, nodes: NodalP2, held: HeldFunctionals, vo
     values = nodes.values(C)
     w1 = nodes.dofs(1.0 - values**2)
     w2 = nodes.dofs(values * (1.0 - values**2))
-    k, K, weights = held.area_coefficient, held.stiffness, held.weights
+    k, K = held.area_coefficient, held.stiffness
     K1, K2 = K @ w1, K @ w2
-    V0, A0 = held.volume(C), held.area(C)
-    I1, I2 = float(weights @ w1), float(weights @ w2)
+    A0 = held.area(C)
     B1, B2 = k * float(C @ K1), k * float(C @ K2)
     B11, B12, B22 = k * float(w1 @ K1), k * float(w1 @ K2), k * float(w2 @ K2)
     s = e = 0.0
     for _ in range(CORRECTION_ITERATIONS):
-        f_v = V0 - 0.5 * (s * I1 + e * I2) - volume
+        corrected = C + s * w1 + e * w2
+        f_v = held.volume(corrected) - volume
         f_a = A0 + 2.0 * (s * B1 + e * B2) + s * s * B11 + 2.0 * s * e * B12 + e * e * B22 - area
-        jac = np.array([[-0.5 * I1, -0.5 * I2], [2.0 * (B1 + s * B11 + e * B12), 2.0 * (B2 + s * B12 + e * B22)]])
+        jac = np.array(
+            [held.volume_slopes(corrected, (w1, w2)), [2.0 * (B1 + s * B11 + e * B12), 2.0 * (B2 + s * B12 + e * B22)]]
+        )
         ds, de = np.linalg.solve(jac, [f_v, f_a])
         s, e = s - ds, e - de
         if abs(ds) + abs(de) < 1e-15:

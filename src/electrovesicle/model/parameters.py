@@ -227,6 +227,14 @@ class Constraints(Section):
         "penalty: paper's rate law eq (38) with restoring penalty c1; fixed: V = V0 exactly; free: dp = 0",
         choices=("penalty", "fixed", "free"),
     )
+    volume_functional: str = param(
+        "paper",
+        "-",
+        "paper: the volume density (1 - C)/2 of eq (25); localized: (1 - C)^2 (2 + C)/4, which counts no volume in "
+        "a uniform shift of C away from the membrane (with the area free at a fixed tension the paper's density "
+        "lets the vesicle shrink and leave volume in the far field, docs/validation.md §10)",
+        choices=("paper", "localized"),
+    )
     tension: float = param(
         0.0,
         "N/m",
