@@ -64,7 +64,7 @@ def volume_density(C: CF) -> CF:
 
 def localized_volume_density(C: CF) -> CF:
     """Inner-volume density (1 - f(C)) / 2 with f(C) = (3C - C^3) / 2, i.e. (1 - C)^2 (2 + C) / 4 (docs/model.md
-    §3.1, eq V').
+    §5, eq V').
 
     f is odd with f(+-1) = +-1 and f'(+-1) = 0, so across a tanh profile it counts the same volume as eq (25) to
     first order in b, but a small uniform shift of C away from the membrane changes it only quadratically: the
