@@ -52,7 +52,7 @@ def main() -> None:
         media = RATIOS[ratio]
         rest = PhaseFieldProblem(apply_overrides(load_preset("cell-case1"), [*SMALL_DEFORMATION, *media, *args.set]))
         u2_rest, ratio_rest = _u2(rest, solve_equilibrium(rest, rest.initial_state()).u)
-        print(f"| {ratio} | 0 | (rest: u2 {u2_rest:+.5f}) | | | | | {ratio_rest:.4f} | |")
+        print(f"| {ratio} | 0 | (rest: u2 {u2_rest:+.4e}) | | | | | {ratio_rest:.4f} | |")
         for E0 in (float(v) for v in args.E0.split(",")):
             start = time.perf_counter()
             extra = [f"field.E0={E0}", f"field.frequency={args.frequency}"]
@@ -73,8 +73,8 @@ def main() -> None:
             u2 -= u2_rest
             status = "" if eq.converged else " (not converged)"
             theory, sharp_theory = t2 * per_t2, sharp * per_t2
-            cells = [f"{u2:+.5f}{status}", f"{theory:+.5f}", f"{u2 / theory:.3f}", f"{sharp_theory:+.5f}"]
-            cells += [f"{u2 / sharp_theory:.2f}", f"{volume_ratio:.4f}", f"{time.perf_counter() - start:.0f}"]
+            cells = [f"{u2:+.4e}{status}", f"{theory:+.4e}", f"{u2 / theory:.4f}", f"{sharp_theory:+.4e}"]
+            cells += [f"{u2 / sharp_theory:.4f}", f"{volume_ratio:.4f}", f"{time.perf_counter() - start:.0f}"]
             print(f"| {ratio} | {E0:g} | " + " | ".join(cells) + " |")
 
 
