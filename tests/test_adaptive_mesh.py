@@ -165,6 +165,20 @@ def test_the_volume_multiplier_row_is_the_volume_gradient(functional):
     assert_gradient_matches_energy(problem, u, energy, C0, v)
 
 
+def test_a_remesh_restores_the_localized_volume():
+    """With the localized volume density (cubic in C) a transfer gives every level its volume and area back
+    (measured: to 0 and 9e-16; the interpolation alone moves them by ~1e-6 and ~1e-4)."""
+    problem = _problem(["constraints.volume_functional=localized"])
+    u = problem.initial_state()
+    before = problem.functionals(u)
+    contour = observe(problem, u).contour / problem.scales.length + np.array([0.0, 0.05])
+    problem, (u, previous) = remesh(problem, [u, u.copy()], contour)
+    for level in (u, previous):
+        after = problem.functionals(level)
+        assert after.volume == pytest.approx(before.volume, rel=1e-12)
+        assert after.area == pytest.approx(before.area, rel=1e-12)
+
+
 def test_with_the_area_free_the_paper_volume_leaks_to_the_far_field_and_the_localized_one_does_not():
     """At a fixed tension a diffuse vesicle lowers gamma A by shrinking; eq (25) lets a uniform shift of the far
     field hold the volume it gives up (validation.md §10: 23 % at b = 0.5 um in a 10 R box), the localized
