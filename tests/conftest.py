@@ -62,6 +62,15 @@ def coarse_config():
     return apply_overrides(load_preset("cell-case1"), COARSE)
 
 
+def perturbed_C(problem, u0, seed):
+    """C of u0 with 1e-2 noise on the free dofs, and a random free direction v (both from one seeded stream)."""
+    n = problem.n_scalar
+    rng = np.random.default_rng(seed)
+    free = np.array(problem.scalar_space.FreeDofs(), dtype=bool)
+    C0 = u0[:n] + 1e-2 * rng.standard_normal(n) * free
+    return C0, rng.standard_normal(n) * free
+
+
 def assert_gradient_matches_energy(problem, u, energy, C0, v, eps=1e-5, rel=1e-6):
     """The static C row of the residual at u (rate 0) dotted with v equals the central difference of energy(C)."""
     from electrovesicle.stepping.stepper import BDFStepper

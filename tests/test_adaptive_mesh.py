@@ -6,7 +6,7 @@ from __future__ import annotations
 import ngsolve as ng
 import numpy as np
 import pytest
-from conftest import assert_gradient_matches_energy
+from conftest import assert_gradient_matches_energy, perturbed_C
 from helpers import linearization_check
 
 from electrovesicle.fem.interface_mesh import InterfaceMesh
@@ -130,11 +130,7 @@ def test_residual_is_the_energy_gradient_on_triangles():
     """The triangle quadrature integrates the polynomial forms exactly: dF_h/dC equals the assembled C row."""
     problem = _problem(["constraints.volume=free", "constraints.area=free"])
     u0 = problem.initial_state()
-    n = problem.n_scalar
-    rng = np.random.default_rng(3)
-    free = np.array(problem.scalar_space.FreeDofs(), dtype=bool)
-    C0 = u0[:n] + 1e-2 * rng.standard_normal(n) * free
-    v = rng.standard_normal(n) * free
+    C0, v = perturbed_C(problem, u0, 3)
 
     def energy(C):
         return problem.functionals(problem.initial_state(C)).bending_energy / problem.scales.energy / (2 * np.pi)
@@ -150,10 +146,7 @@ def test_the_volume_multiplier_row_is_the_volume_gradient(functional):
     problem = _problem(extra)
     u0 = problem.initial_state()
     n, dp = problem.n_scalar, 0.7
-    rng = np.random.default_rng(4)
-    free = np.array(problem.scalar_space.FreeDofs(), dtype=bool)
-    C0 = u0[:n] + 1e-2 * rng.standard_normal(n) * free
-    v = rng.standard_normal(n) * free
+    C0, v = perturbed_C(problem, u0, 4)
 
     def energy(C):
         u = problem.initial_state(C)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import assert_gradient_matches_energy
+from conftest import assert_gradient_matches_energy, perturbed_C
 from helpers import linearization_check
 
 from electrovesicle import load_preset
@@ -38,10 +38,7 @@ def test_c_row_is_gradient_of_field_energies_at_fixed_phi(case):
     problem = _problem(case, ["constraints.volume=free", "constraints.area=free"])
     u0 = problem.initial_state()
     n = problem.n_scalar
-    rng = np.random.default_rng(4)
-    free = np.array(problem.scalar_space.FreeDofs(), dtype=bool)
-    C0 = u0[:n] + 1e-2 * rng.standard_normal(n) * free
-    v = rng.standard_normal(n) * free
+    C0, v = perturbed_C(problem, u0, 4)
     phi = problem.solution.components[4]
     phi_vec = np.array(phi.vec.FV().NumPy())
 

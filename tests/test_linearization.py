@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import assert_gradient_matches_energy
+from conftest import assert_gradient_matches_energy, perturbed_C
 from helpers import fixed_step, linearization_check
 
 from electrovesicle.fem.problem import PhaseFieldProblem
@@ -37,11 +37,7 @@ def test_phase_equation_is_gradient_of_discrete_energy(tiny_config):
     config = apply_overrides(tiny_config, ["constraints.volume=free", "constraints.area=free"])
     problem = PhaseFieldProblem(config)
     u0 = problem.initial_state()
-    n = problem.n_scalar
-    rng = np.random.default_rng(2)
-    free = np.array(problem.scalar_space.FreeDofs(), dtype=bool)
-    C0 = u0[:n] + 1e-2 * rng.standard_normal(n) * free
-    v = rng.standard_normal(n) * free
+    C0, v = perturbed_C(problem, u0, 2)
 
     def energy(C):
         u = problem.initial_state(C)
