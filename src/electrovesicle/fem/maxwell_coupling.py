@@ -31,6 +31,7 @@ from typing import Any, Protocol
 import ngsolve as ng
 import numpy as np
 from netgen.meshing import NgException
+from scipy.spatial import cKDTree
 
 from ..model.parameters import Config
 from ..model.scaling import Dimensionless, Scales
@@ -93,10 +94,9 @@ def extend_along_normals(x: np.ndarray, points: np.ndarray, values: np.ndarray) 
     for k fields at once.
     """
     values = np.asarray(values)
-    d2 = ((x[:, None, :] - points[None, :, :]) ** 2).sum(axis=2)
-    nearest = np.argmin(d2, axis=1)
+    distance, nearest = cKDTree(points).query(x)  # the dense (M, N) distance matrix cost 0.8 s for 13 k x 962
     best_value = values[nearest]
-    best_d2 = d2[np.arange(len(x)), nearest]
+    best_d2 = distance * distance
     column = (slice(None),) + (None,) * (values.ndim - 1)  # broadcast per-point factors over the fields
     for shift in (-1, 0):
         i = np.clip(nearest + shift, 0, len(points) - 2)
@@ -156,6 +156,7 @@ class MaxwellCoupling:
         self.tension_variation: np.ndarray | None = None  # delta gamma (N/m) at the contour points
         self.curvature: np.ndarray | None = None  # div n (1/um) there
         self.applied: np.ndarray | None = None  # the normal traction the flow feels there (Pa)
+        self._grid: tuple[np.ndarray, np.ndarray, Any] | None = None  # the contour's sample grid, located once
 
     def c_row(self, C: CF, v: CF) -> CF:
         """Traction part of the C row: t_n g(C) v (without the weight r)."""
@@ -164,10 +165,14 @@ class MaxwellCoupling:
     def contour(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """C = 0 contour points (um), outward normals grad C / |grad C| and arclength (um)."""
         p = self.problem
-        r, z = p.layout.sample_axes(SAMPLES_PER_ELEMENT)
-        rr, zz = np.meshgrid(r, z)
-        values, _ = p.sample(u, rr.ravel(), zz.ravel(), gradient=False)
-        raw = extract_contour(r, z, values.reshape(rr.shape))
+        if self._grid is None:  # locating the 158 k points of the default Cell mesh costs 0.6 s, evaluating 0.02 s
+            r, z = p.layout.sample_axes(SAMPLES_PER_ELEMENT)
+            rr, zz = np.meshgrid(r, z)
+            self._grid = (r, z, p.mesh(rr.ravel(), zz.ravel()))
+        r, z, located = self._grid
+        p.set_solution(u)
+        values = np.asarray(p.solution.components[0](located)).reshape(len(z), len(r))
+        raw = extract_contour(r, z, values)
         if len(raw) < 5:
             return raw, raw, np.zeros(len(raw))
         # resample uniformly in arclength: the grid crossings are irregular and E_t is a derivative along the contour
