@@ -90,9 +90,10 @@ def test_edges_in_ngsolves_numbering():
     np.testing.assert_array_equal(_edges(mesh), expected)
 
 
-def test_the_held_functionals_as_matrices_are_the_integrals():
+@pytest.mark.parametrize("area_functional", ["paper", "symmetric"])
+def test_the_held_functionals_as_matrices_are_the_integrals(area_functional):
     """Volume and area of a C dof vector from the sparse forms equal the functionals the flow integrates."""
-    problem = _problem()
+    problem = _problem([f"constraints.area_functional={area_functional}"])
     u = problem.initial_state()
     rng = np.random.default_rng(3)
     for C in (u[: problem.n_scalar], u[: problem.n_scalar] + 1e-3 * rng.standard_normal(problem.n_scalar)):
@@ -158,10 +159,16 @@ def test_the_volume_multiplier_row_is_the_volume_gradient(functional):
     assert_gradient_matches_energy(problem, u, energy, C0, v)
 
 
-def test_a_remesh_restores_the_localized_volume():
-    """With the localized volume density (cubic in C) a transfer gives every level its volume and area back
-    (measured: to 0 and 9e-16; the interpolation alone moves them by ~1e-6 and ~1e-4)."""
-    problem = _problem(["constraints.volume_functional=localized"])
+@pytest.mark.parametrize(
+    "functionals",
+    [["constraints.volume_functional=localized"], ["constraints.area_functional=symmetric"]],
+    ids=["localized-volume", "symmetric-area"],
+)
+def test_a_remesh_restores_the_smooth_functionals(functionals):
+    """With the localized volume density (cubic in C) or the symmetric area density (quartic) a transfer gives
+    every level its volume and area back (measured: to 0 and 9e-16 for the first; the interpolation alone moves
+    them by ~1e-6 and ~1e-4)."""
+    problem = _problem(functionals)
     u = problem.initial_state()
     before = problem.functionals(u)
     contour = observe(problem, u).contour / problem.scales.length + np.array([0.0, 0.05])
@@ -170,6 +177,47 @@ def test_a_remesh_restores_the_localized_volume():
         after = problem.functionals(level)
         assert after.volume == pytest.approx(before.volume, rel=1e-12)
         assert after.area == pytest.approx(before.area, rel=1e-12)
+
+
+@pytest.mark.parametrize("functional", ["paper", "symmetric"])
+def test_the_area_multiplier_row_is_the_area_gradient(functional):
+    """With gamma held, the C row is the gradient of F_bm + gamma A for either area density (the symmetric one
+    is quartic in C: its rows need the energy rule)."""
+    extra = ["constraints.volume=free", "constraints.area=fixed", f"constraints.area_functional={functional}"]
+    problem = _problem(extra)
+    u0 = problem.initial_state()
+    n, gam = problem.n_scalar, 0.3
+    C0, v = perturbed_C(problem, u0, 5)
+
+    def energy(C):
+        u = problem.initial_state(C)
+        bending = problem.functionals(u).bending_energy / problem.scales.energy / (2 * np.pi)
+        return bending + gam * problem.functionals_of_C(u)[1]
+
+    u = problem.initial_state(C0)
+    u[2 * n + 1] = gam
+    assert_gradient_matches_energy(problem, u, energy, C0, v)
+
+
+def test_a_tension_widens_the_profile_with_the_gradient_area_and_not_with_the_symmetric_one():
+    """At a fixed tension gamma the gradient form of eq (26) falls as A / (1 + delta) when the profile widens by
+    delta, which costs bending energy 0.8 k A delta^2 / b^2 (docs/model.md eq A′): delta = gamma b^2 / (1.6 k),
+    0.0625 at b = 1 um and gamma R^2 / k = 10. The symmetric density is stationary in the width. Both with the
+    localized volume (no far-field volume). Measured: mean width +6.31 % and +0.04 %."""
+    widening = {}
+    for functional in ("paper", "symmetric"):
+        extra = [
+            *SMALL_DEFORMATION_AT_B1,
+            "constraints.volume_functional=localized",
+            f"constraints.area_functional={functional}",
+        ]
+        problem = _problem(extra)
+        eq = solve_equilibrium(problem, problem.initial_state())
+        assert eq.converged
+        width = observe(problem, eq.u).values["interface_width_m"]
+        widening[functional] = width / problem.config.phase_field.b - 1.0
+    assert widening["paper"] == pytest.approx(0.0625, rel=0.1)
+    assert abs(widening["symmetric"]) < 0.005
 
 
 def test_with_the_area_free_the_paper_volume_leaks_to_the_far_field_and_the_localized_one_does_not():

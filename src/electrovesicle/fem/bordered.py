@@ -47,7 +47,8 @@ class BorderedSystem:
         p.add_flow_rows(self.form, tuple(trial), tuple(test), self.dp, self.gam)
         C, v = self.state.components[0], test[0]
         self.column_forms = []
-        for column in forms.multiplier_columns(ng.grad(C), v, ng.grad(v), p.nd.b, p.volume_slope(C)):
+        area_C = C if p.symmetric_area else None
+        for column in forms.multiplier_columns(ng.grad(C), v, ng.grad(v), p.nd.b, p.volume_slope(C), area_C):
             form = ng.LinearForm(self.space)
             form += column * p.r * p.dx
             self.column_forms.append(form)

@@ -14,6 +14,8 @@ from typing import Any
 __all__ = [
     "alpha3",
     "area_density",
+    "symmetric_area_density",
+    "symmetric_area_reaction",
     "bending_energy_density",
     "bending_reaction",
     "gamma3",
@@ -83,6 +85,22 @@ def area_density(grad_C: CF, b: float) -> CF:
     return 3.0 * b / (2.0 * SQRT2) * (grad_C * grad_C)
 
 
+def symmetric_area_density(C: CF, grad_C: CF, b: float) -> CF:
+    """Mean of eq (26)'s two area densities, (3 b / (4 sqrt2)) |grad C|^2 + (3 / (8 sqrt2 b)) (1 - C^2)^2.
+
+    Both forms give the area on a tanh profile of width b; on one of width b (1 + delta) the gradient form gives
+    A / (1 + delta), the double-well form A (1 + delta), their mean A (1 + delta^2 / 2): stationary in the width
+    (docs/model.md eq A′).
+    """
+    well = 1.0 - C * C
+    return 3.0 * b / (4.0 * SQRT2) * (grad_C * grad_C) + 3.0 / (8.0 * SQRT2 * b) * (well * well)
+
+
+def symmetric_area_reaction(C: CF, b: float) -> CF:
+    """The double-well part's variation per unit gamma, -(3 / (2 sqrt2 b)) C (1 - C^2) (eq A′)."""
+    return -3.0 / (2.0 * SQRT2 * b) * C * (1.0 - C * C)
+
+
 def p_equation(C: CF, P: CF, grad_C: CF, q: CF, grad_q: CF, k: float, b: float, c0: float) -> CF:
     """Weak form of P = alpha_3 lap C + gamma_3 (eq 32, second line; eq 45 first line times alpha_3).
 
@@ -105,26 +123,38 @@ def phase_equation(
     b: float,
     c0: float,
     slope: CF | None = None,
+    symmetric_area: bool = False,
 ) -> CF:
     """Weak form of the gradient flow dC/dt = -dF/dC (eqs 30-33, 45 second line), field-free part.
 
     dC/dt v - grad P . grad v + F_1 v + F_2 . grad v with
     F_1 = (P / b^2)(1 - 3C^2 + sqrt2 c0 b C) - dp / 2 and F_2 = (3 sqrt2 / 2) b gamma grad C; with the localized
-    volume density, ``slope`` = :func:`volume_slope` replaces -1/2.
+    volume density, ``slope`` = :func:`volume_slope` replaces -1/2; with ``symmetric_area`` gamma multiplies the
+    variation of :func:`symmetric_area_density` (half of F_2, and :func:`symmetric_area_reaction` in F_1).
     """
     if slope is None:
         reaction = bending_reaction(C, P, b, c0) - 0.5 * osmotic_pressure
     else:
         reaction = bending_reaction(C, P, b, c0) + slope * osmotic_pressure
-    flux = 3.0 * SQRT2 / 2.0 * b * surface_tension * grad_C
+    if symmetric_area:
+        reaction = reaction + surface_tension * symmetric_area_reaction(C, b)
+        flux = 3.0 * SQRT2 / 4.0 * b * surface_tension * grad_C
+    else:
+        flux = 3.0 * SQRT2 / 2.0 * b * surface_tension * grad_C
     return dC_dt * v - grad_P * grad_v + reaction * v + flux * grad_v
 
 
-def multiplier_columns(grad_C: CF, v: CF, grad_v: CF, b: float, slope: CF | None = None) -> tuple[CF, CF]:
+def multiplier_columns(
+    grad_C: CF, v: CF, grad_v: CF, b: float, slope: CF | None = None, symmetric_area_C: CF | None = None
+) -> tuple[CF, CF]:
     """Derivatives of :func:`phase_equation` with respect to dp and gamma (it is affine in both, eq 33).
 
     (-v / 2, (3 sqrt2 / 2) b grad C . grad v): the Newton matrix's multiplier columns (fem/bordered.py); with the
-    localized volume density ``slope * v`` is the first.
+    localized volume density ``slope * v`` is the first; with the symmetric area density (``symmetric_area_C``
+    is then C) the second is its variation.
     """
     first = -0.5 * v if slope is None else slope * v
-    return first, 3.0 * SQRT2 / 2.0 * b * (grad_C * grad_v)
+    if symmetric_area_C is None:
+        return first, 3.0 * SQRT2 / 2.0 * b * (grad_C * grad_v)
+    second = 3.0 * SQRT2 / 4.0 * b * (grad_C * grad_v) + symmetric_area_reaction(symmetric_area_C, b) * v
+    return first, second

@@ -60,6 +60,7 @@ class Observation:
         def split(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, float]: ...
         def integrate_many(self, integrands: list[ng.CoefficientFunction]) -> list[float]: ...
         def volume_density(self, C: ng.CoefficientFunction) -> ng.CoefficientFunction: ...
+        def area_density(self, C: ng.CoefficientFunction) -> ng.CoefficientFunction: ...
 
     def functionals(self, u: np.ndarray) -> Functionals:
         """Bending energy (eq 19), area (eq 26), volume (eq 25) and multipliers, SI units."""
@@ -70,7 +71,7 @@ class Observation:
         energies = {"bending": forms.bending_energy_density(P, 1.0, nd.b)}
         if self.electric is not None:
             energies = self.electric.energies(C, P, ng.grad(C), ng.grad(self.solution.components[4]))
-        densities = [*energies.values(), forms.area_density(ng.grad(C), nd.b), self.volume_density(C)]
+        densities = [*energies.values(), self.area_density(C), self.volume_density(C)]
         *energy_values, area, volume = self.integrate_many([density * weight for density in densities])
         value = {key: energy * s.energy for key, energy in zip(energies, energy_values, strict=True)}
         _, _, dp, gam = self.split(u)

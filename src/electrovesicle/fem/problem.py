@@ -105,8 +105,11 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self.r = ng.x
         self.dx = energy_measure()
         self.localized_volume = config.constraints.volume_functional == "localized"
-        # exact for the multiplier rows (quadrature.py); the localized volume density is of degree 7 with r
-        self.dx_constraint = energy_measure() if self.localized_volume else constraint_measure()
+        self.symmetric_area = config.constraints.area_functional == "symmetric"
+        # exact for the multiplier rows (quadrature.py); with r the localized volume density is of degree 7, the
+        # symmetric area density of degree 9
+        smooth = self.localized_volume or self.symmetric_area
+        self.dx_constraint = energy_measure() if smooth else constraint_measure()
         self.domain_measure = self.integrate(self.r)  # V_1 / (2 pi)
         self.maxwell = MaxwellCoupling(self) if config.field.model == "maxwell" else None
         # V_0 / (2 pi) and A_0 / (2 pi) in solver units; Parameters, so forms built earlier see updates
@@ -126,6 +129,12 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
     def volume_slope(self, C: CF) -> CF | None:
         """d(volume density)/dC for the localized density; None for eq (25), whose -1/2 the forms write out."""
         return forms.volume_slope(C, True) if self.localized_volume else None
+
+    def area_density(self, C: CF) -> CF:
+        """The area density of ``constraints.area_functional`` (eq 26's gradient form, or the symmetric one)."""
+        if self.symmetric_area:
+            return forms.symmetric_area_density(C, ng.grad(C), self.nd.b)
+        return forms.area_density(ng.grad(C), self.nd.b)
 
     def integrate(self, integrand: ng.CoefficientFunction) -> float:
         """Integral over the half plane (no 2 pi) with the forms' quadrature rule."""
@@ -199,7 +208,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         u = self.get_solution()
         C_cf = self.solution.components[0]
         self.target_volume = self.integrate(self.volume_density(C_cf) * self.r)
-        self.target_area = self.integrate(forms.area_density(ng.grad(C_cf), self.nd.b) * self.r)
+        self.target_area = self.integrate(self.area_density(C_cf) * self.r)
         return u
 
     @cached_property
@@ -216,7 +225,12 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
     def held_functionals(self) -> HeldFunctionals:
         """The volume and area functionals as matrices on this mesh (a remesh's source and target)."""
         return held_functionals(
-            self.scalar_space, self.outer_value(), self.nd.b, self.dx_constraint, self.localized_volume
+            self.scalar_space,
+            self.outer_value(),
+            self.nd.b,
+            self.dx_constraint,
+            self.localized_volume,
+            self.symmetric_area,
         )
 
     def outer_value(self) -> np.ndarray:
@@ -236,9 +250,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         """Volume and area functionals (eqs 25-26, solver units, without 2 pi) of the C of u."""
         self.set_solution(u)
         C = self.solution.components[0]
-        volume, area = self.integrate_many(
-            [self.volume_density(C) * self.r, forms.area_density(ng.grad(C), self.nd.b) * self.r]
-        )
+        volume, area = self.integrate_many([self.volume_density(C) * self.r, self.area_density(C) * self.r])
         return volume, area
 
     def consistent_state(self, u: np.ndarray) -> np.ndarray:
@@ -305,7 +317,9 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         dC_dt = self.rate * C + self.history
         r, dx = self.r, self.dx
         slope = self.volume_slope(C)
-        flow = forms.phase_equation(dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0, slope)
+        flow = forms.phase_equation(
+            dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0, slope, self.symmetric_area
+        )
         a += flow * r * dx
         a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
         if self.electric is not None:
@@ -337,7 +351,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         else:
             volume_row = dp / self.domain_measure
         if config.constraints.area == "fixed":
-            area_row = forms.area_density(ng.grad(C), nd.b) - self._target_area / self.domain_measure  # L_2
+            area_row = self.area_density(C) - self._target_area / self.domain_measure  # L_2
         else:
             tension = config.constraints.tension / self.scales.tension  # fixed gamma (default 0)
             area_row = (gam - tension) / self.domain_measure

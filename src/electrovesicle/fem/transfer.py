@@ -244,6 +244,7 @@ class HeldFunctionals:
     one: np.ndarray
     b: float
     localized: LocalizedVolume | None = None  # the volume of constraints.volume_functional = "localized"
+    symmetric: SymmetricArea | None = None  # the area of constraints.area_functional = "symmetric"
 
     @property
     def area_coefficient(self) -> float:
@@ -263,7 +264,9 @@ class HeldFunctionals:
         return [-0.5 * float(self.weights @ w) for w in directions]
 
     def area(self, C: np.ndarray) -> float:
-        """Area functional of the C dofs (eq 26, gradient form)."""
+        """Area functional of the C dofs (eq 26's gradient form, or the symmetric density's)."""
+        if self.symmetric is not None:
+            return self.symmetric.area(C)
         return self.area_coefficient * float(C @ (self.stiffness @ C))
 
 
@@ -289,8 +292,36 @@ class LocalizedVolume:
         return out
 
 
+class SymmetricArea:
+    """The area functional of :func:`~electrovesicle.fem.forms.symmetric_area_density` (quartic in C: integrated
+    with the constraint rows' rule, exact for it)."""
+
+    def __init__(self, space: ng.FESpace, b: float, dx: ng.comp.DifferentialSymbol) -> None:
+        self.mesh, self.b, self.dx = space.mesh, b, dx
+        self.C, self.w = ng.GridFunction(space), ng.GridFunction(space)
+
+    def area(self, C: np.ndarray) -> float:
+        self.C.vec.FV().NumPy()[:] = C
+        density = forms.symmetric_area_density(self.C, ng.grad(self.C), self.b)
+        return float(ng.Integrate(density * ng.x * self.dx, self.mesh))
+
+    def slopes(self, C: np.ndarray, directions: tuple[np.ndarray, ...]) -> list[float]:
+        self.C.vec.FV().NumPy()[:] = C
+        out = []
+        for w in directions:
+            self.w.vec.FV().NumPy()[:] = w
+            _, slope = forms.multiplier_columns(ng.grad(self.C), self.w, ng.grad(self.w), self.b, None, self.C)
+            out.append(float(ng.Integrate(slope * ng.x * self.dx, self.mesh)))
+        return out
+
+
 def held_functionals(
-    space: ng.FESpace, one: np.ndarray, b: float, dx: ng.comp.DifferentialSymbol, localized: bool = False
+    space: ng.FESpace,
+    one: np.ndarray,
+    b: float,
+    dx: ng.comp.DifferentialSymbol,
+    localized: bool = False,
+    symmetric: bool = False,
 ) -> HeldFunctionals:
     """:class:`HeldFunctionals` of a scalar H1 space with dofs ``one`` of 1, and the constraint rows' ``dx``."""
     u, v = space.TnT()
@@ -299,7 +330,8 @@ def held_functionals(
     rows, cols, values = stiffness.mat.COO()
     matrix = sparse.csr_matrix((np.asarray(values), (np.asarray(rows), np.asarray(cols))), shape=(space.ndof,) * 2)
     volume = LocalizedVolume(space, dx) if localized else None
-    return HeldFunctionals(matrix, np.array(weights.vec.FV().NumPy(), copy=True), one, b, volume)
+    area = SymmetricArea(space, b, dx) if symmetric else None
+    return HeldFunctionals(matrix, np.array(weights.vec.FV().NumPy(), copy=True), one, b, volume, area)
 
 
 def restore_constraints(C: np.ndarray, nodes: NodalP2, held: HeldFunctionals, volume: float, area: float) -> np.ndarray:
@@ -314,6 +346,8 @@ def restore_constraints(C: np.ndarray, nodes: NodalP2, held: HeldFunctionals, vo
     values = nodes.values(C)
     w1 = nodes.dofs(1.0 - values**2)
     w2 = nodes.dofs(values * (1.0 - values**2))
+    if held.symmetric is not None:
+        return _restore_by_integrals(C, (w1, w2), held, held.symmetric, volume, area)
     k, K = held.area_coefficient, held.stiffness
     K1, K2 = K @ w1, K @ w2
     A0 = held.area(C)
@@ -332,3 +366,25 @@ def restore_constraints(C: np.ndarray, nodes: NodalP2, held: HeldFunctionals, vo
         if abs(ds) + abs(de) < 1e-15:
             break
     return C + s * w1 + e * w2
+
+
+def _restore_by_integrals(
+    C: np.ndarray,
+    directions: tuple[np.ndarray, np.ndarray],
+    held: HeldFunctionals,
+    symmetric: SymmetricArea,
+    volume: float,
+    area: float,
+) -> np.ndarray:
+    """:func:`restore_constraints` for an area functional that is not a quadratic form: Newton on the two
+    coefficients with the functionals and their slopes integrated at each iterate."""
+    coefficients = np.zeros(2)
+    for _ in range(CORRECTION_ITERATIONS):
+        corrected = C + coefficients[0] * directions[0] + coefficients[1] * directions[1]
+        mismatch = [held.volume(corrected) - volume, symmetric.area(corrected) - area]
+        jac = np.array([held.volume_slopes(corrected, directions), symmetric.slopes(corrected, directions)])
+        step = np.linalg.solve(jac, mismatch)
+        coefficients -= step
+        if float(np.abs(step).sum()) < 1e-15:
+            break
+    return C + coefficients[0] * directions[0] + coefficients[1] * directions[1]

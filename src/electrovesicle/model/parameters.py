@@ -235,6 +235,14 @@ class Constraints(Section):
         "lets the vesicle shrink and leave volume in the far field, docs/validation.md §10)",
         choices=("paper", "localized"),
     )
+    area_functional: str = param(
+        "paper",
+        "-",
+        "paper: the gradient form (3 b / (2 sqrt2)) |grad C|^2 of eq (26) that eq (28) holds; symmetric: the mean of "
+        "eq (26)'s two forms, which does not fall when the profile widens (with the gradient form a tension "
+        "widens the profile and the contour's area grows past the held value, docs/model.md §5)",
+        choices=("paper", "symmetric"),
+    )
     tension: float = param(
         0.0,
         "N/m",
