@@ -3,9 +3,11 @@
 Cell set (cell-case1 preset: sigma_i < sigma_o), field.model = "maxwell" with the tension, E0 = 800 V/m, the
 frequencies of the committed figures (10 kHz to 10 MHz). Setups: the preset on its default adaptive mesh, the
 same with the small-deformation constraints (c0 = 0, area free at 1e-8 N/m, volume fixed), and the paper mesh
-(uniform h = 0.75 um). For each: wall time of the whole scan, per
-frequency the status, class, aspect ratio and wall time, and the peak RSS of the process. Run:
-``python benchmarks/frequency_scan_cost.py [--mesh adaptive adaptive-tension uniform] [--out DIR]``.
+(uniform h = 0.75 um). ``--start warm`` (the scan's default) solves each frequency from the previous one's
+equilibrium on one mesh, ``cold`` each from the initial sphere on a mesh of its own; both run side by side with
+``--start warm cold``. For each: wall time of the whole scan, per frequency the status, class and aspect ratio, and
+the peak RSS of the process. Run:
+``python benchmarks/frequency_scan_cost.py [--mesh adaptive adaptive-tension uniform] [--start warm cold] [--out DIR]``.
 """
 
 from __future__ import annotations
@@ -32,17 +34,20 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--mesh", nargs="+", default=list(MESHES), choices=list(MESHES))
     parser.add_argument("--out", default="runs/frequency-scan-cost")
+    parser.add_argument("--start", nargs="+", default=["warm"], choices=["warm", "cold"])
     parser.add_argument("--set", action="append", default=[])
     args = parser.parse_args()
     for name in args.mesh:
         base = apply_overrides(load_preset("cell-case1"), [*MESHES[name], *args.set])
-        start = time.perf_counter()
-        scan = run_frequency_scan(base, FREQUENCIES, 800.0, Path(args.out) / name, "static")
-        wall = time.perf_counter() - start
-        print(f"{name}: {len(FREQUENCIES)} frequencies in {wall:.1f} s", flush=True)
-        for row in scan.rows:
-            status, shape = row["status"], row["shape_class"]
-            print(f"  {row['frequency_Hz']:9.3g} Hz  {status:<28} {shape:<8} {row['aspect_ratio']:.5f}")
+        for start_from in args.start:
+            out = Path(args.out) / f"{name}-{start_from}"
+            start = time.perf_counter()
+            scan = run_frequency_scan(base, FREQUENCIES, 800.0, out, "static", warm_start=start_from == "warm")
+            wall = time.perf_counter() - start
+            print(f"{name}, {start_from} start: {len(FREQUENCIES)} frequencies in {wall:.1f} s", flush=True)
+            for row in scan.rows:
+                status, shape = row["status"], row["shape_class"]
+                print(f"  {row['frequency_Hz']:9.3g} Hz  {status:<28} {shape:<8} {row['aspect_ratio']:.5f}")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
     print(f"peak RSS {peak:.0f} MiB")
 

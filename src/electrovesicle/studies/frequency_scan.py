@@ -1,8 +1,9 @@
 """Shape vs AC frequency in the "maxwell" model: ``electrovesicle frequency-scan`` (docs/model.md §12).
 
-Each frequency is independent (field.model = "maxwell", field.frequency = f, field.E0 = E0), from the configured
-initial state: method "flow" runs the gradient flow to equilibrium or t_end, method "static" solves for the
-flow's fixed point directly (:mod:`electrovesicle.stepping.equilibrium`; much cheaper, no stability check). The scan
+Each frequency has field.model = "maxwell", field.frequency = f, field.E0 = E0. Method "flow" runs the gradient flow
+to equilibrium or t_end from the configured initial state; method "static" solves for the flow's fixed point
+directly (:mod:`electrovesicle.stepping.equilibrium`; much cheaper, no stability check), continuing from the
+previous frequency's equilibrium on one mesh. The scan
 folder receives ``frequency_scan.csv`` (one row per frequency: shape class, aspect ratio, reduced volume,
 multipliers, the sharp-interface traction P2 amplitude of the sphere) and ``frequency_scan.png`` (aspect ratio
 vs frequency, markers by shape class, with the sharp prolate-oblate transition frequency of validation.md §9).
@@ -74,32 +75,59 @@ def _config_at(base: Config, frequency: float, E0: float) -> Config:
     return dataclasses.replace(base, field=field)
 
 
-def _relax(config: Config, method: str) -> tuple[str, str, dict[str, float]]:
-    """(status, shape class, observables) of the equilibrium at one frequency."""
-    if method == "static":
+class _Relaxation:
+    """The equilibrium at one frequency after another.
+
+    Method "static" solves every frequency on the mesh of the first (built around the initial shape, which the
+    weak-field equilibria stay near) from the last converged equilibrium (continuation in frequency); a solve that
+    fails from there is repeated from the initial state. The constraint targets are the initial shape's at every
+    frequency. With ``warm_start`` False each frequency starts from the initial state on a mesh of its own.
+    """
+
+    def __init__(self, method: str, warm_start: bool) -> None:
+        self.method, self.warm_start = method, warm_start
+        self.layout: Any = None
+        self.mesh: Any = None
+        self.last: np.ndarray | None = None  # the last converged equilibrium (solver units)
+
+    def __call__(self, config: Config) -> tuple[str, str, dict[str, float]]:
+        """(status, shape class, observables) of the equilibrium of ``config``."""
+        if self.method == "flow":
+            from ..observe.observers import SteadyStateStop
+            from ..simulation.driver import simulate
+
+            result = simulate(config, [SteadyStateStop.from_config(config)])
+            return result.status, result.snapshot.shape_class, result.history[-1]
         from ..fem.problem import PhaseFieldProblem
         from ..observe.observables import observe
         from ..stepping.equilibrium import solve_equilibrium
 
-        problem = PhaseFieldProblem(config)
-        eq = solve_equilibrium(problem, problem.initial_state())
+        problem = PhaseFieldProblem(config, self.layout, self.mesh)
+        initial = problem.initial_state()  # sets the targets: the initial shape's area and volume
+        eq = solve_equilibrium(problem, initial if self.last is None else self.last)
+        if not eq.converged and self.last is not None:
+            log.info(
+                "f = %.4g Hz: no equilibrium from the previous one; again from the initial state",
+                config.field.frequency,
+            )
+            eq = solve_equilibrium(problem, initial)
+        if self.warm_start:
+            self.layout, self.mesh = problem.layout, problem.mesh
+            self.last = eq.u if eq.converged else None
         snapshot = observe(problem, eq.u)
         status = "equilibrium (direct)" if eq.converged else "failed: direct equilibrium did not converge"
         return status, snapshot.shape_class, {**snapshot.values, "time_s": float("nan")}
-    from ..observe.observers import SteadyStateStop
-    from ..simulation.driver import simulate
-
-    result = simulate(config, [SteadyStateStop.from_config(config)])
-    return result.status, result.snapshot.shape_class, result.history[-1]
 
 
 def run_frequency_scan(
-    base: Config, frequencies: list[float], E0: float, out: Path, method: str = "flow"
+    base: Config, frequencies: list[float], E0: float, out: Path, method: str = "flow", warm_start: bool = True
 ) -> FrequencyScan:
     """Relax at each frequency; write CSV and figure into ``out`` (created). E0 in V/m (amplitude).
 
     Args:
         method: "flow" (gradient flow to equilibrium or t_end) or "static" (direct equilibrium).
+        warm_start: with "static", solve each frequency on the first one's mesh from the previous equilibrium
+            (:class:`_Relaxation`); False starts every frequency from the initial state on its own mesh.
     """
     if method not in ("flow", "static"):
         raise ConfigError(f"--method {method!r}: allowed 'flow', 'static'")
@@ -108,8 +136,9 @@ def run_frequency_scan(
     R0 = base.geometry.R0
     tension = base.field.tangential_stress == "tension"  # the sharp theory of the same membrane mechanics
     rows: list[dict[str, Any]] = []
+    relax = _Relaxation(method, warm_start)
     for frequency in frequencies:
-        status, shape_class, last = _relax(_config_at(base, frequency, E0), method)
+        status, shape_class, last = relax(_config_at(base, frequency, E0))
         rows.append(
             {
                 "frequency_Hz": frequency,
