@@ -13,7 +13,7 @@ from electrovesicle import load_preset, run
 from electrovesicle.cli import main
 from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.model.parameters import ConfigError
-from electrovesicle.studies.frequency_scan import parse_frequencies
+from electrovesicle.studies.frequency_scan import parse_frequencies, run_frequency_scan
 
 F_C = 565.9e3
 """Sharp prolate-oblate transition of the Cell set (Hz; validation.md §9, pinned in test_maxwell_references.py)."""
@@ -100,6 +100,25 @@ def test_static_scan_crosses_the_transition_on_a_coarse_mesh(tmp_path):
     assert low > 0.0063 and high < -0.0244, (low, high)
     (swapped,) = (a - free for a in _static_scan(tmp_path, "swapped", f"{3 * F_C}:{3 * F_C}:1", 1.5e-6, SWAPPED))
     assert swapped > 0.042, swapped
+
+
+def test_a_warm_started_static_scan_finds_the_cold_equilibria(tmp_path):
+    """Continuing from the previous frequency's equilibrium on one mesh gives each frequency the equilibrium that
+    a start from the sphere on its own mesh gives (h = b = 1.5 um, both sides of f_c): the same state up to the
+    traction loop's tolerance. Measured: aspect ratios equal at f_c / 3 (the first frequency starts from the
+    sphere either way) and 1.1e-6 apart at 3 f_c, reduced volumes 3e-8 apart."""
+    config = apply_overrides(
+        load_preset("cell-case1"), ["mesh.kind=uniform", "mesh.h=1.5e-6", "phase_field.b=1.5e-6", *WEAK_FIELD]
+    )
+    frequencies = [F_C / 3, 3 * F_C]
+    scans = {
+        start: run_frequency_scan(config, frequencies, 800.0, tmp_path / start, "static", warm_start=start == "warm")
+        for start in ("warm", "cold")
+    }
+    for warm, cold in zip(scans["warm"].rows, scans["cold"].rows, strict=True):
+        assert warm["status"] == cold["status"] == "equilibrium (direct)"
+        assert warm["aspect_ratio"] == pytest.approx(cold["aspect_ratio"], abs=1e-5)
+        assert warm["reduced_volume"] == pytest.approx(cold["reduced_volume"], abs=1e-6)
 
 
 @pytest.mark.slow
