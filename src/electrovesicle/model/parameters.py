@@ -231,8 +231,8 @@ class Constraints(Section):
         "paper",
         "-",
         "paper: the volume density (1 - C)/2 of eq (25); localized: (1 - C)^2 (2 + C)/4, which counts no volume in "
-        "a uniform shift of C away from the membrane (with the area free at a fixed tension the paper's density "
-        "lets the vesicle shrink and leave volume in the far field, docs/validation.md §10)",
+        "a uniform shift of C away from the membrane (under a pressure dp, from a tension or a field, the paper's "
+        "density lets the vesicle leave volume in the far field, docs/model.md eqs 5.1-5.2)",
         choices=("paper", "localized"),
     )
     area_functional: str = param(
