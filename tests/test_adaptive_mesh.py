@@ -139,23 +139,34 @@ def test_residual_is_the_energy_gradient_on_triangles():
     assert_gradient_matches_energy(problem, problem.initial_state(C0), energy, C0, v)
 
 
-@pytest.mark.parametrize("functional", ["paper", "localized"])
-def test_the_volume_multiplier_row_is_the_volume_gradient(functional):
-    """With dp held, the C row is the gradient of F_bm + dp V for either volume density (the localized one is
-    cubic in C: its rows need the energy rule)."""
-    extra = ["constraints.volume=fixed", "constraints.area=free", f"constraints.volume_functional={functional}"]
+HELD_VOLUME = ["constraints.volume=fixed", "constraints.area=free"]
+HELD_AREA = ["constraints.volume=free", "constraints.area=fixed"]
+
+
+@pytest.mark.parametrize(
+    ("extra", "which", "value", "seed"),
+    [
+        ([*HELD_VOLUME, "constraints.volume_functional=paper"], 0, 0.7, 4),
+        ([*HELD_VOLUME, "constraints.volume_functional=localized"], 0, 0.7, 4),
+        ([*HELD_AREA, "constraints.area_functional=paper"], 1, 0.3, 5),
+        ([*HELD_AREA, "constraints.area_functional=symmetric"], 1, 0.3, 5),
+    ],
+    ids=["volume-paper", "volume-localized", "area-paper", "area-symmetric"],
+)
+def test_a_multiplier_row_is_the_gradient_of_its_functional(extra, which, value, seed):
+    """With dp (``which`` 0) or gamma (1) held, the C row is the gradient of F_bm + dp V or F_bm + gamma A for
+    every density (the localized volume is cubic in C, the symmetric area quartic: their rows need the energy
+    rule)."""
     problem = _problem(extra)
-    u0 = problem.initial_state()
-    n, dp = problem.n_scalar, 0.7
-    C0, v = perturbed_C(problem, u0, 4)
+    C0, v = perturbed_C(problem, problem.initial_state(), seed)
 
     def energy(C):
         u = problem.initial_state(C)
         bending = problem.functionals(u).bending_energy / problem.scales.energy / (2 * np.pi)
-        return bending + dp * problem.functionals_of_C(u)[0]
+        return bending + value * problem.functionals_of_C(u)[which]
 
     u = problem.initial_state(C0)
-    u[2 * n] = dp
+    u[2 * problem.n_scalar + which] = value
     assert_gradient_matches_energy(problem, u, energy, C0, v)
 
 
@@ -177,26 +188,6 @@ def test_a_remesh_restores_the_smooth_functionals(functionals):
         after = problem.functionals(level)
         assert after.volume == pytest.approx(before.volume, rel=1e-12)
         assert after.area == pytest.approx(before.area, rel=1e-12)
-
-
-@pytest.mark.parametrize("functional", ["paper", "symmetric"])
-def test_the_area_multiplier_row_is_the_area_gradient(functional):
-    """With gamma held, the C row is the gradient of F_bm + gamma A for either area density (the symmetric one
-    is quartic in C: its rows need the energy rule)."""
-    extra = ["constraints.volume=free", "constraints.area=fixed", f"constraints.area_functional={functional}"]
-    problem = _problem(extra)
-    u0 = problem.initial_state()
-    n, gam = problem.n_scalar, 0.3
-    C0, v = perturbed_C(problem, u0, 5)
-
-    def energy(C):
-        u = problem.initial_state(C)
-        bending = problem.functionals(u).bending_energy / problem.scales.energy / (2 * np.pi)
-        return bending + gam * problem.functionals_of_C(u)[1]
-
-    u = problem.initial_state(C0)
-    u[2 * n + 1] = gam
-    assert_gradient_matches_energy(problem, u, energy, C0, v)
 
 
 def test_a_tension_widens_the_profile_with_the_gradient_area_and_not_with_the_symmetric_one():
