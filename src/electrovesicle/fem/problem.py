@@ -177,6 +177,17 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         n = self.n_scalar
         return u[:n], u[n : 2 * n], float(u[2 * n]), float(u[2 * n + 1])  # phi, if any, follows
 
+    def update_size(self, du: np.ndarray, u: np.ndarray) -> float:
+        """A Newton update's size: the larger of max |dC| and the update of dp and gamma relative to max(|value|, 1).
+
+        The multipliers are algebraic unknowns: a test on C alone lets them stop anywhere along a direction that
+        moves C little, as near a sphere that holds its area and volume, whose two constraint gradients are nearly
+        parallel (docs/model.md eq D); the error test then sees the jitter (solver units throughout).
+        """
+        n = self.n_scalar
+        m = slice(2 * n, 2 * n + 2)
+        return max(float(np.max(np.abs(du[:n]))), float(np.max(np.abs(du[m]) / np.maximum(np.abs(u[m]), 1.0))))
+
     def nodal_C(self, u: np.ndarray) -> np.ndarray:
         """Vertex values of C (the first dofs of a Q2 H1 space are its vertex values)."""
         return u[: self.n_vertices]

@@ -339,13 +339,17 @@ class TimeControl(Section):
         choices=("predictive", "elementary"),
     )
     newton_tol: float = param(
-        1.0e-9, "-", "reference and paper schemes: Newton stops when max |update| of C is below", lo=0
+        1.0e-9,
+        "-",
+        "reference and paper schemes: Newton stops when max |update| of C and the update of dp and gamma "
+        "relative to max(|value|, 1) are below this",
+        lo=0,
     )
     fast_newton_tol: float = param(
         1.0e-4,
         "-",
-        "fast scheme: Newton stops when max |update| of C (or its estimated remainder) is below this "
-        "and below 0.1 rtol",
+        "fast scheme: Newton stops when max |update| of C (or its estimated remainder) and the update of dp "
+        "and gamma relative to max(|value|, 1) are below this and below 0.1 rtol",
         lo=0,
     )
     newton_max_iter: int = param(12, "-", "Newton iterations before the step is rejected", lo=1, lo_open=False)

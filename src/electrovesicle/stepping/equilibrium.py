@@ -115,7 +115,7 @@ def _newton(
                 jacobian.reset()
                 return problem.get_solution(), iteration, False
             vec.data -= update
-            step = float(np.max(np.abs(update.FV().NumPy()[: problem.n_scalar])))
+            step = problem.update_size(update.FV().NumPy(), vec.FV().NumPy())
             if not np.isfinite(step):
                 jacobian.invalidate()
                 return problem.get_solution(), iteration, False

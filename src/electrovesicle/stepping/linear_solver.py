@@ -215,7 +215,8 @@ class JacobianCache:
 
         Args:
             rate: current BDF coefficient of C (1/time).
-            history: max |delta C| of the solve's earlier iterations (empty at its first iteration).
+            history: sizes of the solve's earlier updates (max |delta C| and the relative update of dp and gamma;
+                empty at its first iteration).
             tol: the Newton tolerance.
             remaining: iterations left in this solve, this one included.
         """

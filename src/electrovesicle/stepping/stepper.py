@@ -83,7 +83,8 @@ class BDFStepper:
     Args:
         problem: the discretized problem.
         order: BDF order (1 or 2).
-        newton_tol: Newton stops when max |delta C| is below this.
+        newton_tol: Newton stops when an update (max |delta C| and dp, gamma relative: ``problem.update_size``) is
+            below this.
         newton_max_iter: iterations before the solve counts as failed.
         shrink: the comparison step of the paper estimate is ``shrink * dt`` (paper: 0.8).
         estimate: "paper" or "predictor".
@@ -152,7 +153,6 @@ class BDFStepper:
         p.set_solution(guess)
         vec = p.solution.vec
         stats = NewtonStats()
-        n = p.n_scalar
         size = np.inf
         before = self.jacobian.factorizations
         with parallel_section():
@@ -171,13 +171,16 @@ class BDFStepper:
                 if not np.all(np.isfinite(du)):
                     stats.reason = "non-finite Newton update"
                     break
-                size = float(np.max(np.abs(du[:n])))
+                size = p.update_size(du, vec.FV().NumPy())
                 stats.history.append(size)
                 if self.jacobian.converged(stats.history, self.newton_tol):
                     stats.converged = True
                     break
             else:
-                stats.reason = f"Newton did not converge in {self.newton_max_iter} iterations (last |dC| {size:.2e})"
+                stats.reason = (
+                    f"Newton did not converge in {self.newton_max_iter} iterations (last update {size:.2e}: "
+                    "max |dC|, or dp or gamma relative to max(|value|, 1))"
+                )
         stats.factorizations = self.jacobian.factorizations - before
         if not stats.converged:
             self.jacobian.invalidate()

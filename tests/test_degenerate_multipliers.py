@@ -1,0 +1,65 @@
+"""A sphere that holds its area and volume with the leak-free densities (model.md §5, eq D).
+
+On the tanh sphere the symmetric area's and the localized volume's gradients are parallel, δA/δC = (2/ρ) δV/δC, so
+the force balance fixes only Δp + 2γ/R. Newton must still converge in both multipliers: a test on C alone stopped
+the other combination wherever it was (before the fix two probes of the same first step 20 % apart in dt gave
+Δp = −21.4 and −13.1 in solver units), and the error test rejected the jitter.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from electrovesicle.fem.bordered import BorderedSystem
+from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.model.config_io import apply_overrides, load_preset
+from electrovesicle.simulation.driver import make_scheme
+from electrovesicle.stepping.stepper import SolverState
+
+COARSE = ["mesh.kind=adaptive", "phase_field.b=1e-6", "mesh.h_interface=2.5e-7", "mesh.band=3"]
+"""b = 1 um with b/4 triangles in a band of 3 b: the profile resolved enough for eq D, quick."""
+LEAK_FREE = ["constraints.volume_functional=localized", "constraints.area_functional=symmetric"]
+PAPER = ["constraints.volume_functional=paper", "constraints.area_functional=paper"]
+
+
+def _problem(extra: list[str]) -> PhaseFieldProblem:
+    return PhaseFieldProblem(apply_overrides(load_preset("cell-case2"), [*COARSE, *extra]))
+
+
+def _row_cosine(problem: PhaseFieldProblem) -> float:
+    """Cosine of the angle between the volume and area rows of the Newton matrix at the initial sphere."""
+    system = BorderedSystem(problem)
+    system.set_state(problem.initial_state())
+    _, rows, _ = system.borders()
+    volume, area = rows
+    return float(abs(volume @ area) / (np.linalg.norm(volume) * np.linalg.norm(area)))
+
+
+def test_the_leak_free_constraint_gradients_are_parallel_on_the_sphere():
+    """Eq D: parallel up to the spread of 1/rho across the profile, so 1 - cos goes as (b/R)^2 (measured 3.3e-3 at
+    b = 1 um and 9.2e-4 at 0.5 um, order 1.86); the paper's densities give nearly orthogonal rows (1 - cos 0.99)."""
+    gaps = []
+    for b in (1e-6, 5e-7):
+        width = [f"phase_field.b={b}", f"mesh.h_interface={b / 4}"]
+        gaps.append(1.0 - _row_cosine(_problem([*LEAK_FREE, *width])))
+        assert 1.0 - _row_cosine(_problem([*PAPER, *width])) > 0.5
+    assert gaps[0] < 5e-3
+    assert 1.5 < np.log2(gaps[0] / gaps[1]) < 2.5
+
+
+def test_the_default_newton_stops_with_converged_multipliers():
+    """One first step (1 ms) with the default scheme's Newton tolerance against the same step solved to 1e-11:
+    dp and gamma agree to 1e-3 (measured 2.8e-8). With the test on C alone they were 1.0 % apart: Newton stopped
+    after 2 iterations while the multipliers were still moving."""
+    problem = _problem(LEAK_FREE)
+    stepper, _ = make_scheme(problem)
+    u0 = problem.initial_state()
+    m = slice(2 * problem.n_scalar, 2 * problem.n_scalar + 2)
+    dt = 1e-3 / problem.scales.time
+    default, stats = stepper.solve(SolverState(0.0, u0.copy()), dt)
+    assert stats.converged
+    stepper.newton_tol, stepper.newton_max_iter = 1e-11, 40
+    tight, stats = stepper.solve(SolverState(0.0, u0.copy()), dt)
+    assert stats.converged
+    assert np.all(np.abs(tight[m]) > 1.0)  # the large pair of the degenerate direction (solver units)
+    np.testing.assert_allclose(default[m], tight[m], rtol=1e-3)
