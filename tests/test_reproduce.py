@@ -54,7 +54,7 @@ def test_ramp_table_counts_matching_classes_per_mesh():
     assert "Shape classes matching the paper (paper mesh / converged): 1 / 2 of 2 stated levels." in table
 
 
-def test_converged_column_drops_the_mesh_and_the_pinned_steps_and_keeps_b():
+def test_converged_column_drops_the_mesh_and_the_pinned_steps_keeps_b_and_closes_the_leaks():
     target = TARGETS["fig8"]
     paper = _config(target, (), quick=False, model="paper")
     converged = _config(target, (), quick=False, model="paper", converged=True)
@@ -62,6 +62,12 @@ def test_converged_column_drops_the_mesh_and_the_pinned_steps_and_keeps_b():
     assert converged.phase_field.b == paper.phase_field.b == 1.3e-6
     assert converged.h_interface == pytest.approx(1.3e-6 / 6)
     assert converged.mesh == load_preset("vesicle").mesh  # every mesh key at the preset's default
+    # the paper's setup holds its own densities; the converged column the leak-free ones (decisions.md)
+    assert (paper.constraints.volume_functional, paper.constraints.area_functional) == ("paper", "paper")
+    assert (converged.constraints.volume_functional, converged.constraints.area_functional) == (
+        "localized",
+        "symmetric",
+    )
     assert _columns_of(TARGETS["mesh-study"], "both") == (True, False)  # the mesh study is of the paper's meshes
     field = TARGETS["fig4"]  # pins dt0 = 1 s, dt_min = 1 ms on the paper mesh; the converged column steps by default
     pinned = _config(field, (), quick=True, model="paper")

@@ -1,7 +1,7 @@
 """Markdown comparison tables: the paper's results beside ours on the paper's mesh and ours converged.
 
 Every table has the three columns of a reproduction: what the paper reports, our run on the paper's mesh (its
-setup), and our run on the converged adaptive mesh (``targets.CONVERGED_MESH``). A column that was not run reads
+setup), and our run on the converged adaptive mesh (``targets.CONVERGED_SETUP``). A column that was not run reads
 "-". Below the main table a details table gives every descriptor of each of our runs, one row per run and mesh.
 """
 

@@ -33,8 +33,8 @@ from .comparison import COLUMNS, ramp_table, run_table
 from .ramp import NOT_RUN, run_ramp
 from .targets import (
     CONVERGED_DROPS,
-    CONVERGED_MESH,
-    PAPER_MESH,
+    CONVERGED_SETUP,
+    PAPER_SETUP,
     QUICK_CONVERGED,
     QUICK_MESH_STUDY,
     QUICK_OVERRIDES,
@@ -83,15 +83,16 @@ def _config(
     quick_mesh: str | None = None,
     converged: bool = False,
 ) -> Config:
-    """The target's config on the paper's mesh, or (``converged``) on the adaptive mesh: every mesh key and the pinned
-    first and smallest steps dropped, so the converged column is what the package's defaults give."""
+    """The target's config on the paper's setup, or (``converged``) on the adaptive mesh: every mesh key, the volume
+    and area densities and the pinned first and smallest steps dropped, then :data:`CONVERGED_SETUP` added, so the
+    converged column is the package's defaults with the leak-free densities."""
     extra = [*QUICK_OVERRIDES, *target.quick_overrides] if quick else []
     if quick_mesh is not None:
         extra.append(quick_mesh)
-    settings = [*PAPER_MESH, *target.overrides, *overrides, *extra, f"field.model={model}"]
+    settings = [*PAPER_SETUP, *target.overrides, *overrides, *extra, f"field.model={model}"]
     if converged:
         settings = [s for s in settings if not s.startswith(CONVERGED_DROPS)]
-        settings += [*CONVERGED_MESH, *(QUICK_CONVERGED if quick else ())]
+        settings += [*CONVERGED_SETUP, *(QUICK_CONVERGED if quick else ())]
     return apply_overrides(PRESETS[target.preset], settings)
 
 

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 
 __all__ = [
     "CONVERGED_DROPS",
-    "CONVERGED_MESH",
+    "CONVERGED_SETUP",
     "EV",
-    "PAPER_MESH",
+    "PAPER_SETUP",
     "QUICK_CONVERGED",
     "PaperScalar",
     "QUICK_MESH_STUDY",
@@ -33,15 +33,29 @@ QUICK_OVERRIDES = (
     "output.every=5",
 )
 """``--quick``: 15 x 30 elements and 20 s of flow per run, so CI runs every target end to end."""
-PAPER_MESH = ("mesh.kind=uniform",)
-"""Every target starts from the paper's setup: its uniform mesh of Q2 rectangles (a target may grade it)."""
-CONVERGED_MESH = ("mesh.kind=adaptive",)
+PAPER_SETUP = ("mesh.kind=uniform", "constraints.volume_functional=paper", "constraints.area_functional=paper")
+"""Every target starts from the paper's setup: its uniform mesh of Q2 rectangles (a target may grade it) and its
+volume and area functionals, eqs (25) and (26)'s gradient form."""
+CONVERGED_SETUP = (
+    "mesh.kind=adaptive",
+    "constraints.volume_functional=localized",
+    "constraints.area_functional=symmetric",
+)
 """The converged column: the adaptive interface mesh at its default resolution (decisions.md, Meshes), the
-target's own b."""
-CONVERGED_DROPS = ("mesh.", "time.dt0=", "time.dt_min=")
-"""Settings the converged column drops from the target's (and ``--quick``'s) overrides: the paper-mesh geometry, and
-the pinned first and smallest steps (:data:`FIELD_STEPPING`, kept for the committed paper-mesh tables), so the
-column runs with the package's default stepping, which follows a collapsing profile down to its stop."""
+target's own b, and the volume and area densities without the leaks of the paper's (model.md §5): a sphere that
+holds its area and volume cannot deform in the sharp limit, and with the paper's densities it deforms at b = 0.5 um
+through their leaks (decisions.md, "The volume and area functionals in the converged column")."""
+CONVERGED_DROPS = (
+    "mesh.",
+    "time.dt0=",
+    "time.dt_min=",
+    "constraints.volume_functional=",
+    "constraints.area_functional=",
+)
+"""Settings the converged column drops from the target's (and ``--quick``'s) overrides: the paper-mesh geometry, the
+paper's densities (:data:`CONVERGED_SETUP` sets its own), and the pinned first and smallest steps
+(:data:`FIELD_STEPPING`, kept for the committed paper-mesh tables), so the column runs with the package's default
+stepping, which follows a collapsing profile down to its stop."""
 QUICK_CONVERGED = ("mesh.h_interface=5.0e-7",)
 """``--quick`` converged column: h = b/2 at the quick b = 1 um, a smoke test of the column, not a converged run."""
 FIELD_STEPPING = ("time.dt0=1.0", "time.dt_min=1.0e-3")
