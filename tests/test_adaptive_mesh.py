@@ -118,13 +118,13 @@ def test_ten_remeshes_hold_area_and_volume_and_bending_energy():
         problem, (u,) = remesh(problem, [u], contour)
         f = problem.functionals(u)
         assert f.area == pytest.approx(area, rel=1e-12) and f.volume == pytest.approx(volume, rel=1e-12)
-        assert f.bending_energy == pytest.approx(bending, rel=2e-3)  # b/2 elements: measured <= 5.9e-4
+        assert f.bending_energy == pytest.approx(bending, rel=2e-3)  # b/2 elements: measured <= 7.0e-4
     back = PhaseFieldProblem(problem.config)  # the first mesh again
     np.testing.assert_array_equal(np.array([v.point for v in back.mesh.vertices]), vertices0)
     nodes = nodal_p2(back.scalar_space)
     problem.set_solution(u)
     C = evaluate([problem.solution.components[0]], problem.mesh, nodes.points)[0][: back.mesh.nv]
-    assert np.max(np.abs(C - C0)) < 1e-2  # ten transfers of C on b/2 elements: measured 3.0e-3
+    assert np.max(np.abs(C - C0)) < 1e-2  # ten transfers of C on b/2 elements: measured 1.8e-3
 
 
 def test_residual_is_the_energy_gradient_on_triangles():

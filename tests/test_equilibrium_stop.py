@@ -5,8 +5,6 @@ from __future__ import annotations
 import math
 from types import SimpleNamespace
 
-from conftest import COARSE
-
 from electrovesicle import load_preset
 from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.observe.observers import SteadyStateStop
@@ -73,9 +71,16 @@ def test_from_config_reads_the_tolerance_and_the_bending_scales():
     assert SteadyStateStop.from_config(load_preset("cell-case1")).multiplier_tol == 0.0  # off by default
 
 
+QUIET_SPHERE = ("mesh.kind=adaptive", "phase_field.b=1e-6", "mesh.h_interface=3.3e-7")
+"""A coarse adaptive mesh on which the Case I sphere stays a sphere (aspect 1.00004), so that its multipliers
+settle. On the coarse uniform mesh (``conftest.COARSE``) the discretization deforms it (README, "coarse run") and its
+multipliers still drift at t = 20000 s on one thread, while on two they settled: the stop then depends on
+round-off."""
+
+
 def test_a_run_with_the_multiplier_test_stops_later_with_quiet_multipliers():
     tol = 1e-7
-    base = apply_overrides(load_preset("cell-case1"), COARSE)
+    base = apply_overrides(load_preset("cell-case1"), list(QUIET_SPHERE))
     plain = run(base)
     strict = run(apply_overrides(base, [f"time.multiplier_rate_tol={tol}"]))
     assert plain.status == strict.status == "equilibrium"

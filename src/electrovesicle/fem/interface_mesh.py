@@ -2,7 +2,9 @@
 
 netgen meshes the box r in [0, W/2], |z| <= L/2 with a local size field: edge ``h_interface`` at points filling
 the band of half-width ``band`` around the C = 0 contour (the contour and its offset copies along the normals,
-``h_interface`` apart), growing by netgen's grading to ``h_far`` elsewhere. The band covers the tanh profile's
+``h_interface`` apart), growing by netgen's grading to ``h_far`` elsewhere. netgen places the triangles at twice
+these sizes and each is then cut into four (``refinements``): the same element sizes at a quarter of netgen's
+work (0.19 s against 0.69 s for the 26 k triangles of the Case I mesh at b/6). The band covers the tanh profile's
 tails (C = tanh(3 / sqrt2) = 0.97 at 3 b), where the bending, area and field densities live. The mesh moves with
 the vesicle by remeshing (:mod:`electrovesicle.fem.transfer`); the contour a mesh was built around is kept, so a
 run can measure how far the membrane has moved from it (:meth:`InterfaceMesh.drift`).
@@ -19,10 +21,16 @@ from netgen.meshing import MeshingParameters
 from ngsolve import Mesh
 from scipy.spatial import cKDTree
 
-__all__ = ["GRADING", "InterfaceMesh", "resample_polyline"]
+__all__ = ["GRADING", "REFINED_GRADING", "REFINEMENTS", "InterfaceMesh", "resample_polyline"]
 
 GRADING = 0.3
 """netgen's grading: how fast the element size may grow away from the band (0 uniform ... 1 abrupt)."""
+REFINEMENTS = 1
+"""Uniform refinements of netgen's mesh in a new interface mesh (0: netgen meshes ``h_interface`` itself, as up to
+0.16; such meshes are still rebuilt for their checkpoints and state files)."""
+REFINED_GRADING = 0.5
+"""netgen's grading of the coarse mesh that is refined: a refinement halves every size, so the growth per unit
+length halves; 0.5 gives the element count of the direct mesh at grading 0.3 within 2 % (docs/decisions.md)."""
 OPTIMIZATION_STEPS = 1
 """netgen's 2D smoothing passes: 1 meshes a 13 k-triangle Cell mesh in 0.8 s, 3 (netgen's default) in 1.5 s."""
 SAMPLES_PER_H = 2
@@ -56,6 +64,7 @@ class InterfaceMesh:
         band: half-width of the band around the contour.
         h_far: largest element size.
         contour: the C = 0 contour (n, 2) the band is built around (r, z), from axis to axis.
+        refinements: how often netgen's mesh, made at ``2**refinements`` times every size, is bisected.
     """
 
     half_width: float
@@ -64,6 +73,7 @@ class InterfaceMesh:
     band: float
     h_far: float
     contour: np.ndarray = field(compare=False, repr=False)
+    refinements: int = REFINEMENTS
 
     graded = False
     kind = "adaptive"
@@ -73,9 +83,14 @@ class InterfaceMesh:
         """Element size where the membrane is (the band's)."""
         return self.h_interface
 
+    @property
+    def netgen_h(self) -> float:
+        """The band's element size netgen meshes before the refinements."""
+        return self.h_interface * 2**self.refinements
+
     def size_points(self) -> np.ndarray:
-        """Points (m, 2) where the size field is restricted to ``h_interface``: the band's offset copies."""
-        h = self.h_interface
+        """Points (m, 2) where netgen's size field is restricted to :attr:`netgen_h`: the band's offset copies."""
+        h = self.netgen_h
         line = resample_polyline(np.asarray(self.contour, dtype=float), h)
         if len(line) < 2:
             return line
@@ -92,10 +107,16 @@ class InterfaceMesh:
         corners = [geo.AppendPoint(*p) for p in ((0.0, -H), (W, -H), (W, H), (0.0, H))]
         for (i, j), name in zip(((0, 1), (1, 2), (2, 3), (3, 0)), ("bottom", "right", "top", "left"), strict=True):
             geo.Append(["line", corners[i], corners[j]], bc=name)
-        params = MeshingParameters(maxh=self.h_far, grading=GRADING, optsteps2d=OPTIMIZATION_STEPS)
+        scale = 2**self.refinements
+        grading = REFINED_GRADING if self.refinements else GRADING
+        params = MeshingParameters(maxh=self.h_far * scale, grading=grading, optsteps2d=OPTIMIZATION_STEPS)
         for r, z in self.size_points():
-            params.RestrictH(float(r), float(z), 0.0, self.h_interface)
-        return Mesh(geo.GenerateMesh(mp=params))
+            params.RestrictH(float(r), float(z), 0.0, self.netgen_h)
+        ngmesh = geo.GenerateMesh(mp=params)
+        for _ in range(self.refinements):
+            ngmesh.Refine()
+        # a copy drops the refinement hierarchy: NGSolve would otherwise number the dofs of a multilevel mesh
+        return Mesh(ngmesh.Copy() if self.refinements else ngmesh)
 
     def window(self) -> tuple[float, float, float, float]:
         """The band's bounding box (r_min, r_max, z_min, z_max), clipped to the box."""

@@ -11,6 +11,8 @@ the constraint targets (V_0, A_0) are the old problem's: a remesh never changes 
 
 from __future__ import annotations
 
+import dataclasses
+
 import ngsolve as ng
 import numpy as np
 
@@ -91,9 +93,7 @@ def remesh(
     """A problem on a new interface mesh around ``contour`` (um) and ``vectors`` moved onto it (current first)."""
     layout = problem.layout
     assert isinstance(layout, InterfaceMesh), "only the adaptive mesh is remeshed"
-    new_layout = InterfaceMesh(
-        layout.half_width, layout.half_height, layout.h_interface, layout.band, layout.h_far, np.asarray(contour)
-    )
+    new_layout = dataclasses.replace(layout, contour=np.asarray(contour))  # the same sizes and generator
     new = PhaseFieldProblem(problem.config, new_layout)
     new.target_volume, new.target_area = problem.target_volume, problem.target_area
     return new, transfer_vectors(problem, new, vectors)

@@ -22,8 +22,9 @@ from ..stepping.stepper import SolverState
 __all__ = ["CHECKPOINT_FILE", "Checkpoint", "Checkpointer", "load_checkpoint", "save_checkpoint"]
 
 CHECKPOINT_FILE = "checkpoint.h5"
-FORMAT = 2
-"""2: adds the adaptive mesh's contour (format-1 files are read as box-mesh runs)."""
+FORMAT = 3
+"""2: adds the adaptive mesh's contour (format-1 files are read as box-mesh runs); 3: adds its refinements (format-2
+files were written on meshes netgen made at the band's size itself, refinements 0)."""
 
 
 @dataclass(frozen=True)
@@ -37,6 +38,7 @@ class Checkpoint:
     status: str  # "" while running; the stop reason if the run had decided to stop
     controller_memory: tuple[float, ...] = ()  # step controller state (controller.memory); () in older files
     mesh_contour: np.ndarray | None = None  # solver units: the adaptive mesh is rebuilt around it; None: box mesh
+    mesh_refinements: int = 0  # how that adaptive mesh was built (interface_mesh.InterfaceMesh.refinements)
 
 
 def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
@@ -53,6 +55,7 @@ def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
         f["u"] = checkpoint.state.u
         if checkpoint.mesh_contour is not None:
             f["mesh_contour"] = checkpoint.mesh_contour
+            f.attrs["mesh_refinements"] = checkpoint.mesh_refinements
         for i, (t, u) in enumerate(checkpoint.state.previous):
             f[f"previous/{i}"] = u
             f[f"previous/{i}"].attrs["t"] = t
@@ -93,6 +96,7 @@ def load_checkpoint(path: Path) -> Checkpoint:
             status=str(f.attrs["status"]),
             controller_memory=tuple(float(x) for x in f.attrs.get("controller_memory", ())),
             mesh_contour=np.array(f["mesh_contour"]) if "mesh_contour" in f else None,
+            mesh_refinements=int(f.attrs.get("mesh_refinements", 0)),
         )
 
 
@@ -122,6 +126,7 @@ class Checkpointer:
                 status=context.status if status is None else status,
                 controller_memory=context.controller_memory() if context.controller_memory is not None else (),
                 mesh_contour=getattr(p.layout, "contour", None),
+                mesh_refinements=getattr(p.layout, "refinements", 0),
             ),
         )
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..fem.interface_mesh import InterfaceMesh
+from ..fem.interface_mesh import REFINEMENTS, InterfaceMesh
 from ..fem.problem import PhaseFieldProblem, default_layout
 from ..fem.remesh import remesh
 from ..io.state_io import load_state_C, state_contour
@@ -147,7 +147,9 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     if resume is None and config.initial.shape == "from" and config.mesh.kind == "adaptive":
         contour = state_contour(config.initial.from_run)  # an adaptive run's state: start on its mesh
     nd = Dimensionless.from_config(config)
-    problem = PhaseFieldProblem(config, None if contour is None else default_layout(config, nd, contour))
+    refinements = resume.mesh_refinements if resume is not None and resume.mesh_contour is not None else REFINEMENTS
+    layout = None if contour is None else default_layout(config, nd, contour, refinements)
+    problem = PhaseFieldProblem(config, layout)
     traction = problem.maxwell.observer() if problem.maxwell is not None else None
     nd, tau = problem.nd, problem.scales.time
     if resume is None:
