@@ -47,6 +47,18 @@ def test_the_leak_free_constraint_gradients_are_parallel_on_the_sphere():
     assert 1.5 < np.log2(gaps[0] / gaps[1]) < 2.5
 
 
+def test_with_excess_area_the_rows_stay_apart_as_b_shrinks():
+    """The degeneracy is the sphere's own: on a prolate of reduced volume 0.98 the sharp δA = 2H δV has a mean
+    curvature H that varies along the membrane, so 1 - cos tends to a finite value as b -> 0 (measured 1.03e-2 and
+    8.5e-3 at b = 1 and 0.5 um), where on the sphere it falls as b^2 (3.4e-3, 9.7e-4)."""
+    excess = ["initial.shape=prolate", "initial.reduced_volume=0.98"]
+    gaps = [
+        1.0 - _row_cosine(_problem([*LEAK_FREE, f"phase_field.b={b}", f"mesh.h_interface={b / 4}", *excess]))
+        for b in (1e-6, 5e-7)
+    ]
+    assert gaps[1] > 5e-3 and abs(np.log2(gaps[0] / gaps[1])) < 0.5
+
+
 def test_the_default_newton_stops_with_converged_multipliers():
     """One first step (1 ms) with the default scheme's Newton tolerance against the same step solved to 1e-11:
     dp and gamma agree to 1e-3 (measured 2.8e-8). With the test on C alone they were 1.0 % apart: Newton stopped

@@ -64,7 +64,8 @@ class InterfaceMesh:
         band: half-width of the band around the contour.
         h_far: largest element size.
         contour: the C = 0 contour (n, 2) the band is built around (r, z), from axis to axis.
-        refinements: how often netgen's mesh, made at ``2**refinements`` times every size, is bisected.
+        refinements: how often netgen's mesh, made at ``2**refinements`` times every size, is refined (each
+            triangle cut into four at its edge midpoints).
     """
 
     half_width: float
