@@ -1,4 +1,5 @@
-"""The equilibrium stop: the F_bm rate test, and the optional multiplier-rate test (``time.multiplier_rate_tol``)."""
+"""The equilibrium stop: the F_bm rate test, the shape-rate test (``time.shape_rate_tol``) and the optional
+multiplier-rate test (``time.multiplier_rate_tol``)."""
 
 from __future__ import annotations
 
@@ -60,6 +61,48 @@ def test_multiplier_rate_test_waits_until_both_multipliers_are_quiet():
     assert slowest_gap * math.exp(-t_stop / TAU) < tol * TAU
 
 
+def _deforming_sphere(t_end: float, dt: float, tau: float, u_inf: float) -> list[dict[str, float]]:
+    """A c0 = 0 sphere whose P2 mode grows towards u_inf with time constant tau: F_bm = 8 pi k (1 + c u^2), so its
+    relative rate is second order in the deformation u while the aspect ratio 1 + (3/2) u moves at first order."""
+    rows = []
+    for i in range(int(t_end / dt) + 1):
+        u = u_inf * (1.0 - math.exp(-i * dt / tau))
+        rows.append(
+            {
+                "time_s": i * dt,
+                "dt_s": dt,
+                "bending_energy_J": 8.0 * math.pi * K_BEND * (1.0 + 0.3 * u**2),
+                "aspect_ratio": 1.0 + 1.5 * u,
+                "osmotic_pressure_Pa": 0.0,
+                "surface_tension_N_per_m": 0.0,
+            }
+        )
+    return rows
+
+
+def test_the_shape_rate_test_waits_for_a_near_sphere_that_still_deforms():
+    """A weak field's prolate mode from the sphere (tau = 1e4 s, aspect -> 1.05): the F_bm test alone stops at
+    once, with the shape a few percent of the way; with the shape test the aspect is within tol * tau of its
+    limit."""
+    tau, u_inf, dt, tol = 1.0e4, 1.0 / 30.0, 100.0, 1e-7
+    rows = _deforming_sphere(2.0e5, dt, tau, u_inf)
+    assert _first_stop(SteadyStateStop(1e-7, 3), rows) == 3 * dt
+    t_stop = _first_stop(SteadyStateStop(1e-7, 3, shape_tol=tol), rows)
+    assert t_stop is not None
+    aspect_gap = 1.5 * u_inf * math.exp(-t_stop / tau)
+    assert aspect_gap < tol * tau  # the rate gap / tau fell below tol
+    assert aspect_gap > 0.5 * tol * tau  # and not much later: the rate is tested step by step
+    row = next(r for r in rows if r["time_s"] == t_stop)
+    assert abs(row["aspect_ratio"] - (1.0 + 1.5 * u_inf)) < 1e-3
+
+
+def test_without_a_contour_the_shape_test_leaves_the_decision_to_f_bm():
+    rows = _deforming_sphere(1000.0, 100.0, 1.0e4, 1.0 / 30.0)
+    for row in rows:
+        row["aspect_ratio"] = math.nan
+    assert _first_stop(SteadyStateStop(1e-7, 3, shape_tol=1e-7), rows) == 300.0
+
+
 def test_from_config_reads_the_tolerance_and_the_bending_scales():
     cfg = apply_overrides(load_preset("cell-case1"), ["time.multiplier_rate_tol=1e-8"])
     stop = SteadyStateStop.from_config(cfg)
@@ -69,6 +112,7 @@ def test_from_config_reads_the_tolerance_and_the_bending_scales():
     assert dict(stop.scales) == {"osmotic_pressure_Pa": k / radius**3, "surface_tension_N_per_m": k / radius**2}
     assert stop.patience == 3
     assert SteadyStateStop.from_config(load_preset("cell-case1")).multiplier_tol == 0.0  # off by default
+    assert stop.shape_tol == cfg.time.shape_rate_tol == 1e-7  # on by default
 
 
 QUIET_SPHERE = ("mesh.kind=adaptive", "phase_field.b=1e-6", "mesh.h_interface=3.3e-7")

@@ -34,18 +34,18 @@ def test_bending_energy_agrees_within_one_percent(case1_runs):
 
 
 def test_ouyang_relation_on_the_fine_mesh(case1_runs):
-    """dp R^2 + 2 gamma R - k c0 (2 - c0 R) = 0 within 5 % of its largest term at the fine mesh's equilibrium.
+    """dp R^2 + 2 gamma R - k c0 (2 - c0 R) = 0 within 0.2 % of its largest term at the fine mesh's equilibrium.
 
-    On the paper mesh the vesicle deforms slightly (aspect ratio ~1.08) and the sphere relation is only
-    approximate there; docs/validation.md reports that number too.
-
-    Measured (2026-12-15, fast scheme, default stop at t = 302 s): residual 0.173 %, aspect 1.00076; tolerances
-    0.6 % and 3e-3 (were 5 % and 0.01). The residual depends on where the default stop leaves the multipliers
-    (0.43 % at the t = 84 s stop of 0.1), hence 3.5x rather than 2x.
+    The uniform Q2 meshes deform the sphere into a slight prolate, less on the fine mesh than on the paper's
+    (docs/validation.md §15), so the sphere relation is approximate there. Measured (2026-12-20, with the
+    shape-rate test of the equilibrium stop, at t = 5661 s): residual 0.061 %, aspect 1.00364; the paper mesh
+    1.08008, h = 1 um 1.01107. (The F_bm-only stop of 0.17 ended the fine run at t = 125 s, aspect 1.00042 and
+    residual 0.19 %, while the prolate mode was still growing.)
     """
     summary = case1_runs["fine"].summary
-    assert summary["aspect_ratio"] == pytest.approx(1.0, abs=3e-3)
-    assert summary["ouyang_residual"] <= 0.006
+    assert 1.0 < summary["aspect_ratio"] < 1.005
+    assert summary["aspect_ratio"] - 1.0 < 0.1 * (case1_runs["default"].summary["aspect_ratio"] - 1.0)
+    assert summary["ouyang_residual"] <= 0.002
 
 
 def test_equilibrium_area_and_volume_are_the_initial_ones(case1_runs):

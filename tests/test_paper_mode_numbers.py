@@ -92,14 +92,16 @@ def test_weak_field_directions_against_the_validation_table():
 
 @pytest.mark.slow
 def test_fig6_ramp_first_levels_on_the_paper_mesh(tmp_path):
-    """The fig6 target's mesh and stepping (graded paper mesh, dt0 = 1 s, dt_min = 1 ms), levels 0, 10, 20 kV/m:
+    """The fig6 target's mesh, stepping and stop (graded paper mesh, dt0 = 1 s, dt_min = 1 ms, the F_bm-only
+    equilibrium stop of the paper-mesh column, ``targets.PAPER_SETUP``), levels 0, 10, 20 kV/m:
     prolate 1.0785, prolate 1.0637, oblate 0.8456 (validation.md §14, to 4 decimals). Measured (2026-12-15, 65 s):
     1.07839, 1.06362, 0.84558, at most 1.1e-4 from the table; threshold 3e-4. The paper has sphere, oblate,
     oblate: the paper mesh's classes differ at 0 and 10 kV/m (validation.md §15)."""
     from electrovesicle.cli import main
 
     out = tmp_path / "ramp"
-    sets = ["time.dt0=1.0", "time.dt_min=1.0e-3", "mesh.kind=graded", "mesh.h_far=1.5e-6", "mesh.core=1.4e-5"]
+    sets = ["time.dt0=1.0", "time.dt_min=1.0e-3", "time.shape_rate_tol=0"]
+    sets += ["mesh.kind=graded", "mesh.h_far=1.5e-6", "mesh.core=1.4e-5"]
     args = ["ramp", "cell-case2", "--E0", "0:2e4:1e4", *[a for s in sets for a in ("--set", s)]]
     assert main([*args, "--out", str(out), "--no-progress"]) == 0
     with open(out / "ramp.csv") as handle:

@@ -44,6 +44,14 @@ class TimeControl(Section):
         lo=0,
         lo_open=False,
     )
+    shape_rate_tol: float = param(
+        1.0e-7,
+        "1/s",
+        "equilibrium also needs |d(aspect ratio)/dt| below this on the same steps (0: off): F_bm is stationary "
+        "at a sphere, so alone it misses a near-sphere that still deforms",
+        lo=0,
+        lo_open=False,
+    )
     migration_tol: float = param(
         1.0e-2,
         "-",

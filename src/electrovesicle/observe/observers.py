@@ -38,9 +38,11 @@ class StopObserver:
 class SteadyStateStop(StopObserver):
     """Stop when |dF_bm/dt| / |F_bm| < tol (1/s) on ``patience`` consecutive accepted steps.
 
-    With ``multiplier_tol`` > 0 the same steps must also have |d(dp)/dt| / pressure_scale and
-    |d(gamma)/dt| / tension_scale below it (1/s): the multipliers relax more slowly than F_bm, which is quadratic
-    in the distance to equilibrium (docs/decisions.md, Equilibrium).
+    With ``shape_tol`` > 0 the same steps must also have |d(aspect ratio)/dt| below it (1/s): F_bm is stationary
+    at a sphere, so a near-sphere deforming at a steady rate changes it only at second order (a weak field's
+    prolate mode from the sphere passes the F_bm test at once). With ``multiplier_tol`` > 0 they must also have
+    |d(dp)/dt| / pressure_scale and |d(gamma)/dt| / tension_scale below it (1/s): the multipliers relax more
+    slowly than F_bm, which is quadratic in the distance to equilibrium (docs/decisions.md, Equilibrium).
     Stateless: it reads the history, so a resumed run decides exactly as an uninterrupted one.
 
     Args:
@@ -49,6 +51,7 @@ class SteadyStateStop(StopObserver):
         multiplier_tol: multiplier rate bound, 1/s (``time.multiplier_rate_tol``; 0 switches it off).
         pressure_scale: unit of the osmotic pressure in that bound, Pa (k / R0^3).
         tension_scale: unit of the surface tension in that bound, N/m (k / R0^2).
+        shape_tol: aspect-ratio rate bound, 1/s (``time.shape_rate_tol``; 0 switches it off).
     """
 
     def __init__(
@@ -58,11 +61,13 @@ class SteadyStateStop(StopObserver):
         multiplier_tol: float = 0.0,
         pressure_scale: float = 1.0,
         tension_scale: float = 1.0,
+        shape_tol: float = 0.0,
     ) -> None:
         self.tol = tol
         self.patience = patience
         self.multiplier_tol = multiplier_tol
         self.scales = (("osmotic_pressure_Pa", pressure_scale), ("surface_tension_N_per_m", tension_scale))
+        self.shape_tol = shape_tol
 
     @classmethod
     def from_config(cls, config: Any) -> SteadyStateStop:
@@ -70,7 +75,11 @@ class SteadyStateStop(StopObserver):
         k, R0 = config.membrane.k, config.geometry.R0
         t = config.time
         return cls(
-            t.equilibrium_tol, multiplier_tol=t.multiplier_rate_tol, pressure_scale=k / R0**3, tension_scale=k / R0**2
+            t.equilibrium_tol,
+            multiplier_tol=t.multiplier_rate_tol,
+            pressure_scale=k / R0**3,
+            tension_scale=k / R0**2,
+            shape_tol=t.shape_rate_tol,
         )
 
     def _quiet(self, old: dict[str, float], new: dict[str, float]) -> bool:
@@ -79,6 +88,10 @@ class SteadyStateStop(StopObserver):
         e_new, e_old = new["bending_energy_J"], old["bending_energy_J"]
         if not abs(e_new - e_old) < self.tol * max(abs(e_new), 1e-300) * new["dt_s"]:
             return False
+        if self.shape_tol > 0.0:
+            change = abs(new.get("aspect_ratio", np.nan) - old.get("aspect_ratio", np.nan))
+            if np.isfinite(change) and not change < self.shape_tol * new["dt_s"]:  # no contour: F_bm decides
+                return False
         if self.multiplier_tol <= 0.0:
             return True
         bound = self.multiplier_tol * new["dt_s"]

@@ -33,9 +33,16 @@ QUICK_OVERRIDES = (
     "output.every=5",
 )
 """``--quick``: 15 x 30 elements and 20 s of flow per run, so CI runs every target end to end."""
-PAPER_SETUP = ("mesh.kind=uniform", "constraints.volume_functional=paper", "constraints.area_functional=paper")
+PAPER_SETUP = (
+    "mesh.kind=uniform",
+    "constraints.volume_functional=paper",
+    "constraints.area_functional=paper",
+    "time.shape_rate_tol=0",
+)
 """Every target starts from the paper's setup: its uniform mesh of Q2 rectangles (a target may grade it) and its
-volume and area functionals, eqs (25) and (26)'s gradient form."""
+volume and area functionals, eqs (25) and (26)'s gradient form; and the equilibrium stop on the F_bm rate alone,
+with which the committed paper-mesh tables in docs/reproduction/ were computed (the converged column uses the
+default shape-rate test, which waits for a near-sphere that still deforms)."""
 CONVERGED_SETUP = (
     "mesh.kind=adaptive",
     "constraints.volume_functional=localized",
@@ -51,11 +58,12 @@ CONVERGED_DROPS = (
     "time.dt_min=",
     "constraints.volume_functional=",
     "constraints.area_functional=",
+    "time.shape_rate_tol=",
 )
 """Settings the converged column drops from the target's (and ``--quick``'s) overrides: the paper-mesh geometry, the
-paper's densities (:data:`CONVERGED_SETUP` sets its own), and the pinned first and smallest steps
-(:data:`FIELD_STEPPING`, kept for the committed paper-mesh tables), so the column runs with the package's default
-stepping, which follows a collapsing profile down to its stop."""
+paper's densities (:data:`CONVERGED_SETUP` sets its own), the F_bm-only equilibrium stop, and the pinned first and
+smallest steps (:data:`FIELD_STEPPING`, kept for the committed paper-mesh tables), so the column runs with the
+package's default stepping, which follows a collapsing profile down to its stop, and its default stop."""
 QUICK_CONVERGED = ("mesh.h_interface=5.0e-7",)
 """``--quick`` converged column: h = b/2 at the quick b = 1 um, a smoke test of the column, not a converged run."""
 FIELD_STEPPING = ("time.dt0=1.0", "time.dt_min=1.0e-3")
