@@ -17,3 +17,13 @@ SMALL_DEFORMATION = [
     "field.model=maxwell",
 ]
 """``--set`` overrides of cell-case1."""
+
+CONVERGED = [
+    "mesh.kind=adaptive",
+    "phase_field.b=5e-7",
+    "constraints.volume_functional=localized",
+    "constraints.area_functional=symmetric",
+]
+"""Added after :data:`SMALL_DEFORMATION` for converged resolution: the adaptive mesh at its default b/6 within 3 b of
+the membrane, b = 0.5 um, and the leak-free volume and area densities (docs/model.md §5). The weak-field
+deformation with them is b-independent to 1.8 % from b = 0.5 to 0.25 um (docs/validation.md §10)."""

@@ -291,3 +291,30 @@ def test_the_diagram_draws_the_theory_line_of_a_maxwell_frequency_sweep(tmp_path
     assert np.isfinite(f[s < 1.1]).all() and np.isnan(f[s > 1.3]).all()
     (tmp_path / "sweep.json").write_text(json.dumps({**manifest, "set": {}}))
     assert transition_line(tmp_path, "field.frequency", "media.sigma_i", sigma, sigma)[0].size == 0
+
+
+def test_against_the_field_the_theory_line_is_one_frequency(tmp_path):
+    """frequency x E0: the small-deformation root does not depend on E0, so the line is vertical at the root of
+    the sweep's fixed conductivities; it spans the E0 axis, whichever way round the axes are."""
+    import json
+
+    import numpy as np
+
+    from electrovesicle.fem.maxwell_potential import LeakyMedia
+    from electrovesicle.fem.maxwell_stress import sharp_transition_frequency
+    from electrovesicle.model.config_io import config_to_dict, load_preset
+    from electrovesicle.studies.diagram import transition_line
+
+    base = load_preset("cell-case1")
+    fixed = {"field.model": "maxwell", "media.sigma_i": 0.3}
+    (tmp_path / "sweep.json").write_text(json.dumps({"mode": "run", "base_config": config_to_dict(base), "set": fixed}))
+    E0 = np.array([300.0, 2400.0, 600.0])
+    f, e = transition_line(tmp_path, "field.frequency", "field.E0", np.array([1e4, 1e6, 3e6]), E0)
+    media = LeakyMedia(0.3, 1.2, 6.4e-10, 6.4e-10, 3e-7, 4.4e-11, 5e-9)
+    expected = sharp_transition_frequency(1e-5, media, tension=True)
+    assert 1e5 < expected < 1e6
+    assert f.size > 1
+    assert f == pytest.approx(np.full(f.shape, expected), rel=1e-9)
+    assert e.min() == pytest.approx(300.0) and e.max() == pytest.approx(2400.0)
+    e2, f2 = transition_line(tmp_path, "E0_V_per_m", "field.frequency", E0, np.array([1e4, 1e6, 3e6]))
+    assert f2 == pytest.approx(f, rel=1e-12) and e2 == pytest.approx(e)

@@ -106,16 +106,19 @@ def _column(rows: Sequence[dict[str, Any]], key: str) -> np.ndarray:
 
 
 CONDUCTIVITIES = ("media.sigma_i", "media.sigma_o")
+FIELD_STRENGTHS = ("field.E0", "E0_V_per_m")
 THEORY_POINTS = 60
 
 
 def transition_line(folder: Path, x: str, y: str, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The sharp prolate -> oblate frequency over the range of a conductivity axis, as (x, y) arrays to draw.
+    """The sharp prolate -> oblate frequency over the range of the other axis, as (x, y) arrays to draw.
 
-    Only for a "maxwell" sweep whose axes are ``field.frequency`` and ``media.sigma_i`` or ``media.sigma_o``: the
-    root of the sphere's P2 traction (docs/model.md §12.8, eq M11, with the tension of the sweep's
-    ``field.tangential_stress``) at the radius and constants of its base config with its fixed keys; nan where
-    there is none (sigma_i > sigma_o). Empty arrays otherwise.
+    Only for a "maxwell" sweep with a ``field.frequency`` axis: the root of the sphere's P2 traction
+    (docs/model.md §12.8, eq M11, with the tension of the sweep's ``field.tangential_stress``) at the radius and
+    constants of its base config with its fixed keys. Against ``media.sigma_i`` or ``media.sigma_o`` the root at
+    each conductivity (nan where there is none, sigma_i > sigma_o); against ``field.E0`` (or ``E0_V_per_m``) one
+    frequency at every field, since the traction is E0^2 times a function of the frequency alone. Empty arrays for
+    other axes and models.
     """
     empty = (np.array([]), np.array([]))
     other = y if x == "field.frequency" else x if y == "field.frequency" else ""
@@ -124,7 +127,7 @@ def transition_line(folder: Path, x: str, y: str, xs: np.ndarray, ys: np.ndarray
         base = with_overrides(config_from_dict(manifest["base_config"]), manifest.get("set") or {})
     except (OSError, ValueError, KeyError, ConfigError):
         return empty
-    if other not in CONDUCTIVITIES or base.field.model != "maxwell":
+    if other not in (*CONDUCTIVITIES, *FIELD_STRENGTHS) or base.field.model != "maxwell":
         return empty
     values = ys if other == y else xs
     values = values[np.isfinite(values) & (values > 0)]
@@ -132,13 +135,17 @@ def transition_line(folder: Path, x: str, y: str, xs: np.ndarray, ys: np.ndarray
         return empty
     grid = np.geomspace(values.min(), values.max(), THEORY_POINTS)
     tension = base.field.tangential_stress == "tension"
-    media, name = LeakyMedia.from_config(base), other.split(".")[1]
-    f = np.array(
-        [
-            sharp_transition_frequency(base.geometry.R0, dataclasses.replace(media, **{name: v}), tension=tension)
-            for v in grid
-        ]
-    )
+    media = LeakyMedia.from_config(base)
+    if other in FIELD_STRENGTHS:
+        f = np.full(grid.shape, sharp_transition_frequency(base.geometry.R0, media, tension=tension))
+    else:
+        name = other.split(".")[1]
+        f = np.array(
+            [
+                sharp_transition_frequency(base.geometry.R0, dataclasses.replace(media, **{name: v}), tension=tension)
+                for v in grid
+            ]
+        )
     return (f, grid) if x == "field.frequency" else (grid, f)
 
 
