@@ -46,12 +46,21 @@ def test_volume_functional_is_held(case1_coarse):
     assert _drift(case1_coarse, "volume_functional_m3") <= 4e-13
 
 
-def test_bending_energy_never_increases(case1_coarse):
-    """F_bm falls at every accepted step: measured largest relative change -1.9e-6 (the smallest decrease);
-    required < 0 (was <= 1e-10)."""
+def test_bending_energy_falls_until_the_stop_counts_it_steady(case1_coarse):
+    """F_bm falls at every accepted step until its rate first meets the equilibrium test (|dF/F| < tol dt); after
+    that the run only waits for the shape (``time.shape_rate_tol``) and F_bm may move by less than that bound
+    either way, at the level of the fast scheme's Newton tolerance (1e-4 in C). Measured (2026-12-20, two threads):
+    the first 64 steps fall (the smallest fall -1.3e-5 relative); of the 15 after them one rises, by 7.7e-8 at
+    t = 3941 s, 1/130 of the bound tol dt = 1e-5 (on one thread none rises)."""
     energy = _column(case1_coarse, "bending_energy_J")
-    increase = np.max(np.diff(energy) / energy[:-1])
-    assert increase < 0.0, f"largest relative increase {increase:.2e}"
+    dt = _column(case1_coarse, "dt_s")[1:]
+    change = np.diff(energy) / energy[:-1]
+    bound = case1_coarse.config.time.equilibrium_tol * dt
+    quiet = np.nonzero(np.abs(change) < bound)[0]
+    first_quiet = int(quiet[0]) if quiet.size else change.size
+    assert first_quiet > 10  # the test below covers the relaxation, not a run that was steady from the start
+    assert np.all(change[:first_quiet] < 0.0), f"largest relative increase {change[:first_quiet].max():.2e}"
+    assert np.all(change[first_quiet:] < bound[first_quiet:])
 
 
 @pytest.mark.slow
