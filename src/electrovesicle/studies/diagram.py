@@ -221,7 +221,8 @@ def plot_diagram(
     bar = ax.figure.colorbar(mappable, ax=ax, label="aspect ratio (z-extent / diameter)")
     if isinstance(norm, TwoSlopeNorm):  # ticks on both sides of 1 (the default ones crowd one side)
         bar.set_ticks(sorted({round(float(v), 4) for v in np.r_[np.linspace(low, 1.0, 4), np.linspace(1.0, high, 4)]}))
-    ax.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(handles), fontsize="small")
+    # above the axes, clear of the y axis' offset text ("x10^3") that a linear axis puts at its top
+    ax.legend(handles=handles, loc="lower center", bbox_to_anchor=(0.5, 1.05), ncol=len(handles), fontsize="small")
     _scale(ax, "x", xs)
     _scale(ax, "y", ys)
     ax.set_xlabel(axis_label(x))
