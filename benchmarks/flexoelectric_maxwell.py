@@ -1,15 +1,19 @@
 """The converse flexoelectric stress of the "maxwell" model (docs/model.md §12.9, validation.md §21).
 
-Usage: python benchmarks/flexoelectric_maxwell.py [--part sphere drift modes] [--set k=v ...]
+Usage: python benchmarks/flexoelectric_maxwell.py [--part sphere drift modes] [--coarse] [--set k=v ...]
 
 - sphere: the Cell sphere in a 10 kV/m DC field (cell-case3 with field.model = "maxwell", default adaptive mesh):
   P1 and P3 amplitudes and net axial force of f_n alone, of f_n with its tension, and of the Maxwell traction.
-- drift: "maxwell" flow runs at 2 kV/m between electrodes 12 R apart (W = L = 120 um), 60 s, e11 = 1e-10 and 0:
-  centroid drift (slope over the second half) and aspect ratio.
+- drift: "maxwell" flow runs at 2 kV/m between electrodes 12 R apart (W = L = 120 um), e11 = 1e-10 and 0, for
+  60 s or to the steady-state stop (``--set time.t_end=...`` for longer): centroid drift (slope over the second
+  half) and aspect ratio.
 - modes: the small-deformation setup (benchmarks/small_deformation.py, box 2R, whose electrodes give V_m a P3
-  part) in DC at 1 kV/m with a tension of 1e-6 N/m, by the flow to t = 1000 s (it wobbles at 1e-4 in aspect
-  about a steady shape from t ~ 50 s on and never meets the steady-state stop): u3 with e11 = 1e-10 less with 0,
-  against u3 = -m3 R / (12 k + gamma R^2) (model.md eq M15), m3 = e11 times the P3 amplitude of the final V_m.
+  part) in DC at 1 kV/m with a tension of 1e-6 N/m, by the flow to its steady state (at most t = 1000 s): u3 with
+  e11 = 1e-10 less with 0, against u3 = -m3 R / (12 k + gamma R^2) (model.md eq M15), m3 = e11 times the P3
+  amplitude of the final V_m; and u2 with e11 = 0 against (V10.1) with the sharp sphere's traction. At converged
+  resolution (small_deformation.CONVERGED: adaptive b/6, b = 0.5 um, leak-free densities; ``--set
+  phase_field.b=...`` for other widths); ``--coarse``: the uniform h = b = 0.75 um mesh and the paper's densities,
+  on which the flow does not settle (docs/validation.md §21).
 """
 
 from __future__ import annotations
@@ -18,11 +22,12 @@ import argparse
 import time
 
 import numpy as np
-from small_deformation import SMALL_DEFORMATION  # benchmarks/ is on the path when run as a script
+from small_deformation import CONVERGED, SMALL_DEFORMATION  # benchmarks/ is on the path when run as a script
 
 from electrovesicle import load_preset
 from electrovesicle.fem.flexoelectric_stress import flexoelectric_stress
-from electrovesicle.fem.maxwell_stress import legendre_amplitudes
+from electrovesicle.fem.maxwell_potential import LeakyMedia
+from electrovesicle.fem.maxwell_stress import legendre_amplitudes, sharp_sphere_traction
 from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.observe.observables import observe
@@ -93,9 +98,9 @@ def sphere(extra: list[str]) -> None:
 
 
 def drift(extra: list[str]) -> None:
-    columns = ["model", "e11 (C/m)", "steps", f"centroid at {DRIFT_T_END} s (um)", "drift, second half (um/ks)"]
+    columns = ["model", "e11 (C/m)", "steps", "t (s)", "status", "centroid (um)", "drift, second half (um/ks)"]
     print("| " + " | ".join([*columns, "aspect", "wall (s)"]) + " |")
-    print("|---|---|---|---|---|---|---|")
+    print("|---" * (len(columns) + 2) + "|")
     for model in ("maxwell",):
         for e11 in (1e-10, 0.0):
             overrides = [
@@ -108,9 +113,8 @@ def drift(extra: list[str]) -> None:
                 *extra,
             ]
             start = time.perf_counter()
-            result = simulate(
-                apply_overrides(load_preset("cell-case3"), overrides), [_Report(f"{model}, e11 = {e11:g}")]
-            )
+            config = apply_overrides(load_preset("cell-case3"), overrides)
+            result = simulate(config, [SteadyStateStop.from_config(config), _Report(f"{model}, e11 = {e11:g}")])
             wall = time.perf_counter() - start
             t = np.array([row["time_s"] for row in result.history])
             z = np.array([row["centroid_z_m"] for row in result.history]) / UM
@@ -118,7 +122,8 @@ def drift(extra: list[str]) -> None:
             slope = np.polyfit(t[half], z[half], 1)[0] * 1e3 if half.sum() > 2 else float("nan")
             aspect = result.history[-1]["aspect_ratio"]
             steps = result.stats.steps
-            print(f"| {model} | {e11:g} | {steps} | {z[-1]:.5f} | {slope:.4g} | {aspect:.5f} | {wall:.0f} |")
+            cells = f"{steps} | {t[-1]:.4g} | {result.status} | {z[-1]:.5f} | {slope:.4g} | {aspect:.5f} | {wall:.0f}"
+            print(f"| {model} | {e11:g} | {cells} |")
 
 
 def _legendre_shape(problem: PhaseFieldProblem, u: np.ndarray) -> list[float]:
@@ -131,10 +136,11 @@ def _legendre_shape(problem: PhaseFieldProblem, u: np.ndarray) -> list[float]:
     return [value / a[0] for value in a[1:]]
 
 
-def modes(extra: list[str]) -> None:
+def modes(extra: list[str], coarse: bool = False) -> None:
     shapes, m3 = {}, 0.0
+    resolution = [] if coarse else CONVERGED
     for e11 in (1e-10, 0.0):
-        overrides = [*SMALL_DEFORMATION, *MODES_SETUP, f"membrane.e11={e11}", *extra]
+        overrides = [*SMALL_DEFORMATION, *resolution, *MODES_SETUP, f"membrane.e11={e11}", *extra]
         config = apply_overrides(load_preset("cell-case1"), overrides)
         # the flow, not a direct solve: the odd P3 force reaches the vesicle's free axial translation through the
         # discretization, and the stationary Newton matrix has no restoring force for it
@@ -156,15 +162,23 @@ def modes(extra: list[str]) -> None:
     du3 = shapes[1e-10][2] - shapes[0.0][2]
     print(f"u3(e11) - u3(0) = {du3:.4g}; theory -m3 R / (12 k + gamma R^2) = {theory:.4g}; ratio {du3 / theory:.3f}")
     print(f"u2(e11) - u2(0) = {shapes[1e-10][1] - shapes[0.0][1]:.3g} (u2 = {shapes[0.0][1]:.4g})")
+    t2 = sharp_sphere_traction(R, config.field.E0, LeakyMedia.from_config(config), True)[1]
+    sharp_u2 = t2 * R**3 / (4 * k * (6 + gamma * R**2 / k))
+    print(f"u2(0) = {shapes[0.0][1]:.4g}; (V10.1) with the sharp sphere's traction {sharp_u2:.4g}; ", end="")
+    print(f"ratio {shapes[0.0][1] / sharp_u2:.3f}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--part", nargs="+", default=["sphere", "drift", "modes"], choices=["sphere", "drift", "modes"])
+    parser.add_argument("--coarse", action="store_true", help="modes on the uniform h = b = 0.75 um mesh of 0.12")
     parser.add_argument("--set", action="append", default=[])
     args = parser.parse_args()
     for part in args.part:
-        {"sphere": sphere, "drift": drift, "modes": modes}[part](args.set)
+        if part == "modes":
+            modes(args.set, args.coarse)
+        else:
+            {"sphere": sphere, "drift": drift}[part](args.set)
 
 
 if __name__ == "__main__":

@@ -44,6 +44,13 @@ def test_two_level_ramp_end_to_end(tmp_path, capsys):
     assert "initial.from" not in (out / "00_E0_0" / "config.toml").read_text()
     assert 'from = "' + str(out / "00_E0_0") + '"' in (out / "01_E0_10000" / "config.toml").read_text()
     assert (out / "figures" / "montage.png").stat().st_size > 5000
+    # the second level's Newton starts from the multipliers of the first level's final state
+    with open(out / "00_E0_0" / "history.csv") as f:
+        last = list(csv.DictReader(f))[-1]
+    with open(out / "01_E0_10000" / "history.csv") as f:
+        first = next(csv.DictReader(f))
+    for key in ("osmotic_pressure_Pa", "surface_tension_N_per_m"):
+        assert float(last[key]) != 0.0 and math.isclose(float(first[key]), float(last[key]), rel_tol=1e-12), key
     # resuming a finished ramp recomputes nothing and gives the same table
     assert main(["ramp", "cell-case2", "--E0", "0:1e4:1e4", *SETS, "--out", str(out), "--resume", "--no-progress"]) == 0
     assert _rows(out) == rows

@@ -206,8 +206,11 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         """Signed distance of the configured initial shape (solver units)."""
         return initial_distance(self.config, self.nd)
 
-    def initial_state(self, C_vector: np.ndarray | None = None) -> np.ndarray:
-        """u0 with C from eq (50) (or ``C_vector``), the consistent discrete P and zero multipliers."""
+    def initial_state(
+        self, C_vector: np.ndarray | None = None, multipliers: tuple[float, float] = (0.0, 0.0)
+    ) -> np.ndarray:
+        """u0 with C from eq (50) (or ``C_vector``), the consistent discrete P and the multipliers (dp, gamma) in
+        solver units (Newton's first guess; zero unless a run starts from an earlier state)."""
         gC = self.solution.components[0]
         if C_vector is None:
             gC.Set(tanh_profile(self.initial_distance(), self.nd.b))
@@ -217,8 +220,8 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self._initial_potential(gC)
         self.solution.components[1].vec[:] = 0.0
         self.solution.components[1].vec.data = self.project_P(gC)
-        self.solution.components[2].vec[:] = 0.0
-        self.solution.components[3].vec[:] = 0.0
+        self.solution.components[2].vec[:] = multipliers[0]
+        self.solution.components[3].vec[:] = multipliers[1]
         u = self.get_solution()
         C_cf = self.solution.components[0]
         self.target_volume = self.integrate(self.volume_density(C_cf) * self.r)

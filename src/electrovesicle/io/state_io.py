@@ -13,10 +13,10 @@ from ..fem.interface_mesh import InterfaceMesh
 from ..fem.problem import PhaseFieldProblem, default_layout
 from ..fem.remesh import transfer_C
 from ..model.parameters import ConfigError
-from ..model.scaling import Dimensionless
+from ..model.scaling import Dimensionless, Scales
 from ..observe.observables import sample_grid
 
-__all__ = ["STATE_FILE", "load_state_C", "save_state", "state_contour"]
+__all__ = ["STATE_FILE", "load_state_C", "load_state_multipliers", "save_state", "state_contour"]
 
 STATE_FILE = "fields/state.h5"
 
@@ -137,3 +137,23 @@ def load_state_C(run_dir: str, problem: PhaseFieldProblem) -> np.ndarray:
             )
         u = np.array(f["u"])
     return u[: problem.n_scalar].copy()
+
+
+def load_state_multipliers(run_dir: str, problem: PhaseFieldProblem) -> tuple[float, float]:
+    """The osmotic pressure and the tension of an earlier run's final state, in ``problem``'s solver units.
+
+    They are Newton's first guess for a run that starts from that state (a ramp's next level): the multipliers are
+    algebraic unknowns that the first step solves for, so the guess changes how fast Newton converges, not where.
+    With the leak-free densities the pair is large and nearly undetermined (docs/model.md §5, eq D), and Newton
+    from zero diverges.
+    """
+    from ..model.config_io import load_config
+
+    with h5py.File(Path(run_dir) / STATE_FILE, "r") as f:
+        if "n_scalar" not in f.attrs:  # a state file older than its layout's record: start from zero
+            return 0.0, 0.0
+        n = int(f.attrs["n_scalar"])
+        dp, gamma = (float(value) for value in np.array(f["u"])[2 * n : 2 * n + 2])
+    old = Scales.from_config(load_config(Path(run_dir) / "config.toml"))
+    new = problem.scales
+    return dp * old.pressure / new.pressure, gamma * old.tension / new.tension

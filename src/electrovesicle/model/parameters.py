@@ -210,7 +210,9 @@ class Initial(Section):
     reduced_volume: float = param(
         0.95, "-", "v = 6 sqrt(pi) V / A^1.5 of a spheroid at the sphere's area", lo=0, hi=1.0
     )
-    from_run: str = param("", "-", "run folder whose final state is the initial state", key="from")
+    from_run: str = param(
+        "", "-", "run folder whose final state is the initial state (its C; its dp and gamma start Newton)", key="from"
+    )
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ import numpy as np
 from ..fem.interface_mesh import REFINEMENTS, InterfaceMesh
 from ..fem.problem import PhaseFieldProblem, default_layout
 from ..fem.remesh import remesh
-from ..io.state_io import load_state_C, state_contour
+from ..io.state_io import load_state_C, load_state_multipliers, state_contour
 from ..model.parameters import Config
 from ..model.scaling import Dimensionless
 from ..observe.migration import MIGRATION_REASON
@@ -153,8 +153,11 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     traction = problem.maxwell.observer() if problem.maxwell is not None else None
     nd, tau = problem.nd, problem.scales.time
     if resume is None:
-        C0 = load_state_C(config.initial.from_run, problem) if config.initial.shape == "from" else None
-        state = SolverState(0.0, problem.initial_state(C0))
+        C0, multipliers = None, (0.0, 0.0)
+        if config.initial.shape == "from":
+            C0 = load_state_C(config.initial.from_run, problem)
+            multipliers = load_state_multipliers(config.initial.from_run, problem)
+        state = SolverState(0.0, problem.initial_state(C0, multipliers))
         stats, dt = RunStats(), 0.0
         context = Context(config, problem, state, 0.0, stats)
         snapshot = observe(problem, state.u)
