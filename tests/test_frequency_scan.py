@@ -121,6 +121,33 @@ def test_a_warm_started_static_scan_finds_the_cold_equilibria(tmp_path):
         assert warm["reduced_volume"] == pytest.approx(cold["reduced_volume"], abs=1e-6)
 
 
+def test_an_equilibrium_begun_in_pseudo_time_is_the_plain_newton_one():
+    """``pseudo_first`` (what a scan uses once plain Newton has failed from a neighbouring equilibrium) changes
+    the path, not the stationary state: the solve still ends with plain Newton updates. h = b = 1.5 um, 3 f_c,
+    from the equilibrium at f_c / 3. Measured: aspect 0.9519404 and 0.9519399 (4.8e-7 apart; the traction loop
+    stops at a change of 1e-4 in C)."""
+    from electrovesicle.fem.problem import PhaseFieldProblem
+    from electrovesicle.observe.observables import observe
+    from electrovesicle.stepping.equilibrium import solve_equilibrium
+
+    coarse = ["mesh.kind=uniform", "mesh.h=1.5e-6", "phase_field.b=1.5e-6", *WEAK_FIELD, "field.model=maxwell"]
+    coarse += ["field.E0=800"]
+    base = apply_overrides(load_preset("cell-case1"), [*coarse, f"field.frequency={F_C / 3}"])
+    problem = PhaseFieldProblem(base)
+    start = solve_equilibrium(problem, problem.initial_state())
+    assert start.converged
+    aspects = {}
+    for pseudo_first in (False, True):
+        config = apply_overrides(load_preset("cell-case1"), [*coarse, f"field.frequency={3 * F_C}"])
+        problem = PhaseFieldProblem(config)
+        problem.initial_state()  # the targets
+        eq = solve_equilibrium(problem, start.u, pseudo_first=pseudo_first)
+        assert eq.converged and (eq.pseudo_time or not pseudo_first)
+        aspects[pseudo_first] = observe(problem, eq.u).values["aspect_ratio"]
+    assert aspects[True] == pytest.approx(aspects[False], abs=1e-5), aspects
+    assert aspects[True] < 1.0  # oblate above f_c: the state did move from the prolate start
+
+
 @pytest.mark.slow
 def test_static_scan_reproduces_the_validation_table(tmp_path):
     """validation.md §12 (h = b = 0.75 um, normal traction only): aspect ratios at 100 kHz and 1 MHz for both

@@ -43,6 +43,7 @@ class Equilibrium:
     newton_iterations: int
     change: float  # max |C| change of the last outer iteration
     factorizations: int = 0
+    pseudo_time: bool = False  # whether the solve went through pseudo time steps
 
 
 def stationary_jacobian(problem: PhaseFieldProblem) -> JacobianCache:
@@ -125,6 +126,7 @@ def _newton(
             if step > DIVERGENCE * history[0]:
                 break
     jacobian.invalidate()
+    log.debug("equilibrium: Newton failed, updates %s", " ".join(f"{size:.2e}" for size in history))
     return problem.get_solution(), max_iter, False
 
 
@@ -151,6 +153,7 @@ def solve_equilibrium(
     outer_tol: float = 1e-4,
     max_outer: int = 40,
     max_newton: int = 20,
+    pseudo_first: bool = False,
 ) -> Equilibrium:
     """Stationary state near u0 (solver units), with the Maxwell traction iterated to self-consistency.
 
@@ -170,12 +173,16 @@ def solve_equilibrium(
         outer_tol: stop the traction loop when max |C| changes by less than this, an axial shift aside
             (:func:`shape_change`).
         max_outer, max_newton: iteration limits.
+        pseudo_first: begin with the pseudo time steps instead of a plain Newton solve (a continuation whose
+            previous solve needed them: its plain Newton would most likely fail again, at up to ``max_newton``
+            iterations).
     """
     u, newton_total, change = u0.copy(), 0, np.inf
     jacobian = stationary_jacobian(problem)
     coupling = problem.maxwell
     dt_max = problem.nd.dt_max
-    dtau, held = np.inf, False  # plain Newton first
+    dtau, held = (PSEUDO_START * dt_max, True) if pseudo_first else (np.inf, False)
+    pseudo = pseudo_first
     for outer in range(1, max_outer + 1):
         if coupling is not None:
             coupling.update(u)
@@ -184,7 +191,7 @@ def solve_equilibrium(
         newton_total += iterations
         if not ok:
             dtau = PSEUDO_START * dt_max if np.isinf(dtau) else dtau / 4.0
-            held = True
+            held = pseudo = True
             log.info("equilibrium: Newton failed in outer iteration %d; pseudo time step %.3g", outer, dtau)
             if dtau < problem.nd.dt_min:
                 break
@@ -195,8 +202,8 @@ def solve_equilibrium(
             "equilibrium: outer %d, %d Newton iterations, rate %.3g, max |dC| %.2e", outer, iterations, rate, change
         )
         if rate == 0.0 and (coupling is None or change < outer_tol):
-            return Equilibrium(u, True, outer, newton_total, change, jacobian.factorizations)
+            return Equilibrium(u, True, outer, newton_total, change, jacobian.factorizations, pseudo)
         if not np.isinf(dtau):  # the shape has settled, or the step may grow
             dtau = np.inf if change < outer_tol or 4.0 * dtau > PSEUDO_END * dt_max else 4.0 * dtau
     log.warning("equilibrium: not converged after %d outer iterations (last max |dC| %.2e)", outer, change)
-    return Equilibrium(u, False, outer, newton_total, change, jacobian.factorizations)
+    return Equilibrium(u, False, outer, newton_total, change, jacobian.factorizations, pseudo)

@@ -89,6 +89,7 @@ class _Relaxation:
         self.layout: Any = None
         self.mesh: Any = None
         self.last: np.ndarray | None = None  # the last converged equilibrium (solver units)
+        self.steep = False  # a solve from the previous equilibrium needed pseudo time: so will the next ones
 
     def __call__(self, config: Config) -> tuple[str, str, dict[str, float]]:
         """(status, shape class, observables) of the equilibrium of ``config``."""
@@ -104,7 +105,11 @@ class _Relaxation:
 
         problem = PhaseFieldProblem(config, self.layout, self.mesh)
         initial = problem.initial_state()  # sets the targets: the initial shape's area and volume
-        eq = solve_equilibrium(problem, initial if self.last is None else self.last)
+        if self.last is None:
+            eq = solve_equilibrium(problem, initial)
+        else:  # once plain Newton has failed from a neighbouring equilibrium, later ones most likely fail too
+            eq = solve_equilibrium(problem, self.last, pseudo_first=self.steep)
+            self.steep = self.steep or eq.pseudo_time
         if not eq.converged and self.last is not None:
             log.info(
                 "f = %.4g Hz: no equilibrium from the previous one; again from the initial state",
