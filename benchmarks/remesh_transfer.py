@@ -13,6 +13,7 @@ better than two discretizations of one state agree). docs/validation.md §19.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import resource
 import time
 
@@ -26,7 +27,7 @@ from electrovesicle.observe.observables import observe
 
 
 def _moved(layout: InterfaceMesh, contour: np.ndarray) -> InterfaceMesh:
-    return InterfaceMesh(layout.half_width, layout.half_height, layout.h_interface, layout.band, layout.h_far, contour)
+    return dataclasses.replace(layout, contour=contour)  # the same sizes and recipe around another contour
 
 
 def _shift(k: int) -> np.ndarray:

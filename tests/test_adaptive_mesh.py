@@ -3,6 +3,8 @@ energy's gradient on triangles, and runs that remesh, resume and report their re
 
 from __future__ import annotations
 
+import dataclasses
+
 import ngsolve as ng
 import numpy as np
 import pytest
@@ -49,8 +51,7 @@ def _shifted(problem: PhaseFieldProblem, dz: float) -> PhaseFieldProblem:
     layout = problem.layout
     assert isinstance(layout, InterfaceMesh)
     contour = layout.contour + np.array([0.0, dz])
-    moved = InterfaceMesh(layout.half_width, layout.half_height, layout.h_interface, layout.band, layout.h_far, contour)
-    return PhaseFieldProblem(problem.config, moved)
+    return PhaseFieldProblem(problem.config, dataclasses.replace(layout, contour=contour))  # the same sizes, recipe
 
 
 def test_nodal_transfer_reproduces_quadratics_exactly():

@@ -60,9 +60,12 @@ def test_with_excess_area_the_rows_stay_apart_as_b_shrinks():
 
 
 def test_the_default_newton_stops_with_converged_multipliers():
-    """One first step (1 ms) with the default scheme's Newton tolerance against the same step solved to 1e-11:
-    dp and gamma agree to 1e-3 (measured 2.8e-8). With the test on C alone they were 1.0 % apart: Newton stopped
-    after 2 iterations while the multipliers were still moving."""
+    """One first step (1 ms) with the default scheme's Newton tolerance against the same step solved to 1e-8 (the
+    round-off floor of the updates is ~1e-9 here): dp and gamma agree to 1e-3 (measured 1.5e-10). With the test on C
+    alone they were 1.0 % apart: Newton stopped after 2 iterations while the multipliers were still moving. With
+    the contraction taken from the last two updates alone, 0.47 % apart on the mirrored mesh: the updates 1, 0.34,
+    5.6e-3 gave a contraction of 0.016 and a stop, and the next update was 4.9e-3
+    (linear_solver.contraction_estimate)."""
     problem = _problem(LEAK_FREE)
     stepper, _ = make_scheme(problem)
     u0 = problem.initial_state()
@@ -70,7 +73,7 @@ def test_the_default_newton_stops_with_converged_multipliers():
     dt = 1e-3 / problem.scales.time
     default, stats = stepper.solve(SolverState(0.0, u0.copy()), dt)
     assert stats.converged
-    stepper.newton_tol, stepper.newton_max_iter = 1e-11, 40
+    stepper.newton_tol, stepper.newton_max_iter = 1e-8, 40
     tight, stats = stepper.solve(SolverState(0.0, u0.copy()), dt)
     assert stats.converged
     assert np.all(np.abs(tight[m]) > 1.0)  # the large pair of the degenerate direction (solver units)

@@ -11,7 +11,13 @@ from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.simulation.driver import make_scheme
 from electrovesicle.stepping.controller import ErrorController
-from electrovesicle.stepping.linear_solver import available_solvers, resolve_solver
+from electrovesicle.stepping.linear_solver import (
+    JacobianCache,
+    RefreshPolicy,
+    available_solvers,
+    contraction_estimate,
+    resolve_solver,
+)
 from electrovesicle.stepping.stepper import BDFStepper, SolverState, extrapolate
 
 COMPARED = ("bending_energy_J", "area_functional_m2", "volume_functional_m3", "aspect_ratio")
@@ -64,6 +70,18 @@ def test_predictive_controller_takes_the_smaller_proposal_and_survives_a_checkpo
     assert not ctl.decide(5e-3, 20.0, order=2).accept
     assert ctl.memory() == memory and len(memory) == 2
     assert _controller(True).memory() == ()
+
+
+def test_newton_remembers_a_slow_contraction():
+    """One fast ratio after a slow one does not end a chord solve: the updates 1, 0.34, 5.6e-3 (the mirrored leak-free
+    sphere's first step, whose next update was 4.9e-3) give rho = max(0.3 * 0.34, 0.0165) = 0.102, and an estimated
+    6.4e-4 left against the last ratio's 9.4e-5; a steady fast contraction still stops at once."""
+    assert contraction_estimate([1.0, 0.34, 5.6e-3]) == pytest.approx(0.102)
+    assert contraction_estimate([1.0, 0.5]) == 0.5
+    cache = JacobianCache(None, None, "umfpack", RefreshPolicy())
+    assert not cache.converged([1.0, 0.34, 5.6e-3], 1e-4)
+    assert cache.converged([1.0, 0.01, 1e-4 * 1.5], 1e-4)  # rho = 0.015: 2.3e-6 left
+    assert cache.converged([1.0, 0.34, 5e-5], 1e-4)  # the update itself is below the tolerance
 
 
 def test_schemes_map_to_their_parts(tiny_config):

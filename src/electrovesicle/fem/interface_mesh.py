@@ -8,6 +8,11 @@ work (0.19 s against 0.69 s for the 26 k triangles of the Case I mesh at b/6). T
 tails (C = tanh(3 / sqrt2) = 0.97 at 3 b), where the bending, area and field densities live. The mesh moves with
 the vesicle by remeshing (:mod:`electrovesicle.fem.transfer`); the contour a mesh was built around is kept, so a
 run can measure how far the membrane has moved from it (:meth:`InterfaceMesh.drift`).
+
+The mesh is mirror-symmetric about the electrodes' mid-plane z = 0 (``mirrored``): netgen meshes the upper half
+around the contour folded onto it, and the lower half is its mirror image. The model is symmetric under z -> -z
+when e11 = 0 (C even, phi odd), so a symmetric state then stays symmetric on the discrete level too; on netgen's
+unsymmetric mesh the discretization error pushed such a vesicle along the axis (docs/validation.md §24).
 """
 
 from __future__ import annotations
@@ -17,17 +22,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from netgen.geom2d import SplineGeometry
-from netgen.meshing import MeshingParameters
+from netgen.meshing import Element1D, Element2D, MeshingParameters, MeshPoint, Pnt
+from netgen.meshing import Mesh as NetgenMesh
 from ngsolve import Mesh
 from scipy.spatial import cKDTree
 
-__all__ = ["GRADING", "REFINED_GRADING", "REFINEMENTS", "InterfaceMesh", "resample_polyline"]
+__all__ = ["GRADING", "MIRRORED", "REFINED_GRADING", "REFINEMENTS", "InterfaceMesh", "resample_polyline"]
 
 GRADING = 0.3
 """netgen's grading: how fast the element size may grow away from the band (0 uniform ... 1 abrupt)."""
 REFINEMENTS = 1
 """Uniform refinements of netgen's mesh in a new interface mesh (0: netgen meshes ``h_interface`` itself, as up to
 0.16; such meshes are still rebuilt for their checkpoints and state files)."""
+MIRRORED = True
+"""Whether a new interface mesh is the mirror image of its upper half (False: netgen meshes the whole box, as up to
+0.19; such meshes are still rebuilt for their checkpoints and state files)."""
 REFINED_GRADING = 0.5
 """netgen's grading of the coarse mesh that is refined: a refinement halves every size, so the growth per unit
 length halves; 0.5 gives the element count of the direct mesh at grading 0.3 within 2 % (docs/decisions.md)."""
@@ -66,6 +75,8 @@ class InterfaceMesh:
         contour: the C = 0 contour (n, 2) the band is built around (r, z), from axis to axis.
         refinements: how often netgen's mesh, made at ``2**refinements`` times every size, is refined (each
             triangle cut into four at its edge midpoints).
+        mirrored: whether the lower half (z < 0) is the mirror image of the upper half; the band then covers the
+            contour and its mirror image.
     """
 
     half_width: float
@@ -75,6 +86,7 @@ class InterfaceMesh:
     h_far: float
     contour: np.ndarray = field(compare=False, repr=False)
     refinements: int = REFINEMENTS
+    mirrored: bool = False
 
     graded = False
     kind = "adaptive"
@@ -99,23 +111,42 @@ class InterfaceMesh:
         offsets = np.arange(-math.ceil(self.band / h), math.ceil(self.band / h) + 1) * h
         pts = (line[None, :, :] + offsets[:, None, None] * normals[None, :, :]).reshape(-1, 2)
         inside = (pts[:, 0] >= 0.0) & (pts[:, 0] <= self.half_width) & (np.abs(pts[:, 1]) <= self.half_height)
-        return pts[inside]
+        pts = pts[inside]
+        if self.mirrored:  # the upper half is meshed around the contour and its mirror image
+            pts = np.column_stack([pts[:, 0], np.abs(pts[:, 1])])
+        return pts
+
+    def _geometry(self) -> SplineGeometry:
+        """The box; if mirrored, cut at z = 0 into the upper half (domain 1) and the lower half (domain 2)."""
+        W, H = self.half_width, self.half_height
+        geo = SplineGeometry()
+        if not self.mirrored:
+            corners = [geo.AppendPoint(*p) for p in ((0.0, -H), (W, -H), (W, H), (0.0, H))]
+            for (i, j), name in zip(((0, 1), (1, 2), (2, 3), (3, 0)), ("bottom", "right", "top", "left"), strict=True):
+                geo.Append(["line", corners[i], corners[j]], bc=name)
+            return geo
+        # the lower half is meshed (coarsely) only so that netgen's size tree spans the whole box, as without the
+        # cut: meshing the upper half alone made the band's triangles 7 % larger
+        corners = [geo.AppendPoint(*p) for p in ((0.0, -H), (W, -H), (W, 0.0), (W, H), (0.0, H), (0.0, 0.0))]
+        sides = [((0, 1), 2, "bottom"), ((1, 2), 2, "right"), ((2, 3), 1, "right"), ((3, 4), 1, "top")]
+        sides += [((4, 5), 1, "left"), ((5, 0), 2, "left")]
+        for (i, j), domain, name in sides:
+            geo.Append(["line", corners[i], corners[j]], leftdomain=domain, rightdomain=0, bc=name)
+        geo.Append(["line", corners[5], corners[2]], leftdomain=1, rightdomain=2, bc="mirror")
+        return geo
 
     def build(self) -> Mesh:
         """The NGSolve mesh; x is r, y is z; boundaries bottom, right, top, left (= axis), as the box meshes."""
-        W, H = self.half_width, self.half_height
-        geo = SplineGeometry()
-        corners = [geo.AppendPoint(*p) for p in ((0.0, -H), (W, -H), (W, H), (0.0, H))]
-        for (i, j), name in zip(((0, 1), (1, 2), (2, 3), (3, 0)), ("bottom", "right", "top", "left"), strict=True):
-            geo.Append(["line", corners[i], corners[j]], bc=name)
         scale = 2**self.refinements
         grading = REFINED_GRADING if self.refinements else GRADING
         params = MeshingParameters(maxh=self.h_far * scale, grading=grading, optsteps2d=OPTIMIZATION_STEPS)
         for r, z in self.size_points():
             params.RestrictH(float(r), float(z), 0.0, self.netgen_h)
-        ngmesh = geo.GenerateMesh(mp=params)
+        ngmesh = self._geometry().GenerateMesh(mp=params)
         for _ in range(self.refinements):
             ngmesh.Refine()
+        if self.mirrored:
+            return Mesh(_upper_half_and_its_mirror_image(ngmesh))
         # a copy drops the refinement hierarchy: NGSolve would otherwise number the dofs of a multilevel mesh
         return Mesh(ngmesh.Copy() if self.refinements else ngmesh)
 
@@ -149,3 +180,37 @@ class InterfaceMesh:
             return math.inf
         distance, _ = cKDTree(ref).query(pts)
         return float(np.max(distance))
+
+
+def _upper_half_and_its_mirror_image(cut: NetgenMesh) -> NetgenMesh:
+    """A new mesh (no hierarchy) of the upper half (domain 1) of a box mesh cut at z = 0, and its mirror image.
+
+    The cut's vertices are shared and its segments dropped. The image of "top" is "bottom"; "right" and "left" (the
+    axis) map onto themselves. Images of triangles and segments list their vertices in reverse, so every triangle
+    keeps the counterclockwise orientation.
+    """
+    xy = np.array([point.p[:2] for point in cut.Points()])
+    upper = [[v.nr - 1 for v in element.vertices] for element in cut.Elements2D() if element.index == 1]
+    used = np.unique(np.array(upper).ravel())
+    on_plane = np.abs(xy[:, 1]) <= 1e-12 * max(1.0, float(np.max(np.abs(xy[:, 1]))))
+    mesh = NetgenMesh(dim=2)
+    ids, image = {}, {}
+    for i in used:
+        r, z = float(xy[i, 0]), 0.0 if on_plane[i] else float(xy[i, 1])
+        ids[i] = mesh.Add(MeshPoint(Pnt(r, z, 0.0)))
+    for i in used:
+        image[i] = ids[i] if on_plane[i] else mesh.Add(MeshPoint(Pnt(float(xy[i, 0]), -float(xy[i, 1]), 0.0)))
+    domain = mesh.AddRegion("default", dim=2)
+    regions = {name: mesh.AddRegion(name, dim=1) for name in ("bottom", "right", "top", "left")}
+    for vertices in upper:
+        mesh.Add(Element2D(domain, [ids[i] for i in vertices]))
+        mesh.Add(Element2D(domain, [image[i] for i in reversed(vertices)]))
+    mirror_of = {"top": "bottom", "right": "right", "left": "left"}
+    for segment in cut.Elements1D():
+        name = cut.GetBCName(segment.index - 1)
+        vertices = [v.nr - 1 for v in segment.vertices]
+        if name not in mirror_of or any(xy[i, 1] < 0.0 and not on_plane[i] for i in vertices):
+            continue  # the cut itself, and the lower half's own boundary
+        mesh.Add(Element1D([ids[i] for i in vertices], index=regions[name]))
+        mesh.Add(Element1D([image[i] for i in reversed(vertices)], index=regions[mirror_of[name]]))
+    return mesh

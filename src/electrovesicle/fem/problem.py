@@ -23,7 +23,7 @@ from ..model.parameters import Config
 from ..model.scaling import Dimensionless, Scales
 from . import forms
 from .geometry import extract_contour
-from .interface_mesh import REFINEMENTS, InterfaceMesh
+from .interface_mesh import MIRRORED, REFINEMENTS, InterfaceMesh
 from .maxwell_coupling import MaxwellCoupling
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .observation import Observation
@@ -58,15 +58,22 @@ def initial_contour(config: Config, nd: Dimensionless, distance: ng.CoefficientF
 
 
 def default_layout(
-    config: Config, nd: Dimensionless, contour: np.ndarray | None = None, refinements: int = REFINEMENTS
+    config: Config,
+    nd: Dimensionless,
+    contour: np.ndarray | None = None,
+    refinements: int = REFINEMENTS,
+    mirrored: bool = MIRRORED,
 ) -> MeshLayout:
     """The configured mesh: the box mesh, or the interface mesh around ``contour`` (default: the initial shape),
-    built with ``refinements`` (a checkpoint's or state file's own, to rebuild the mesh it was written on)."""
+    built with ``refinements`` and ``mirrored`` (a checkpoint's or state file's own, to rebuild the mesh it was
+    written on)."""
     if nd.mesh_kind != "adaptive":
         return BoxMesh(nd.half_width, nd.half_height, nd.h, nd.h_far, nd.core)
     if contour is None:
         contour = initial_contour(config, nd, initial_distance(config, nd))
-    return InterfaceMesh(nd.half_width, nd.half_height, nd.h_interface, nd.band, nd.h_far, contour, refinements)
+    return InterfaceMesh(
+        nd.half_width, nd.half_height, nd.h_interface, nd.band, nd.h_far, contour, refinements, mirrored
+    )
 
 
 def initial_distance(config: Config, nd: Dimensionless) -> ng.CoefficientFunction:

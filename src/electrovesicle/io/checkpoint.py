@@ -22,9 +22,10 @@ from ..stepping.stepper import SolverState
 __all__ = ["CHECKPOINT_FILE", "Checkpoint", "Checkpointer", "load_checkpoint", "save_checkpoint"]
 
 CHECKPOINT_FILE = "checkpoint.h5"
-FORMAT = 3
+FORMAT = 4
 """2: adds the adaptive mesh's contour (format-1 files are read as box-mesh runs); 3: adds its refinements (format-2
-files were written on meshes netgen made at the band's size itself, refinements 0)."""
+files were written on meshes netgen made at the band's size itself, refinements 0); 4: adds whether it is mirrored
+(older files were written on meshes of the whole box)."""
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,7 @@ class Checkpoint:
     controller_memory: tuple[float, ...] = ()  # step controller state (controller.memory); () in older files
     mesh_contour: np.ndarray | None = None  # solver units: the adaptive mesh is rebuilt around it; None: box mesh
     mesh_refinements: int = 0  # how that adaptive mesh was built (interface_mesh.InterfaceMesh.refinements)
+    mesh_mirrored: bool = False  # and whether it is mirror-symmetric (interface_mesh.InterfaceMesh.mirrored)
 
 
 def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
@@ -56,6 +58,7 @@ def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
         if checkpoint.mesh_contour is not None:
             f["mesh_contour"] = checkpoint.mesh_contour
             f.attrs["mesh_refinements"] = checkpoint.mesh_refinements
+            f.attrs["mesh_mirrored"] = checkpoint.mesh_mirrored
         for i, (t, u) in enumerate(checkpoint.state.previous):
             f[f"previous/{i}"] = u
             f[f"previous/{i}"].attrs["t"] = t
@@ -97,6 +100,7 @@ def load_checkpoint(path: Path) -> Checkpoint:
             controller_memory=tuple(float(x) for x in f.attrs.get("controller_memory", ())),
             mesh_contour=np.array(f["mesh_contour"]) if "mesh_contour" in f else None,
             mesh_refinements=int(f.attrs.get("mesh_refinements", 0)),
+            mesh_mirrored=bool(f.attrs.get("mesh_mirrored", False)),
         )
 
 
@@ -127,6 +131,7 @@ class Checkpointer:
                 controller_memory=context.controller_memory() if context.controller_memory is not None else (),
                 mesh_contour=getattr(p.layout, "contour", None),
                 mesh_refinements=getattr(p.layout, "refinements", 0),
+                mesh_mirrored=getattr(p.layout, "mirrored", False),
             ),
         )
 

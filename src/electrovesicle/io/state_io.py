@@ -37,6 +37,7 @@ def save_state(path: Path, problem: PhaseFieldProblem, t_seconds: float, u: np.n
         if isinstance(layout, InterfaceMesh):  # rebuilt around this contour (netgen is deterministic)
             f["mesh_contour_um"] = layout.contour
             f.attrs["mesh_refinements"] = layout.refinements
+            f.attrs["mesh_mirrored"] = layout.mirrored
             f.attrs["h_interface_um"], f.attrs["band_um"], f.attrs["h_far_um"] = (
                 layout.h_interface,
                 layout.band,
@@ -59,14 +60,15 @@ def _same_nodes(a: np.ndarray, b: np.ndarray) -> bool:
 
 
 def _same_interface_mesh(f: h5py.File, layout: InterfaceMesh) -> bool:
-    """Whether a state file's adaptive mesh is ``layout``'s: the same contour, sizes, box and refinements (netgen then
+    """Whether a state file's adaptive mesh is ``layout``'s: the same contour, sizes, box and recipe (netgen then
     builds the same mesh vertex for vertex). The contour alone is not enough: another h_interface meshes it
     differently."""
     if "mesh_contour_um" not in f or not np.array_equal(np.array(f["mesh_contour_um"]), layout.contour):
         return False
-    keys = ("h_interface_um", "band_um", "h_far_um", "half_width_um", "half_height_um", "mesh_refinements")
-    stored = [f.attrs.get(key, 0 if key == "mesh_refinements" else None) for key in keys]
-    wanted = [layout.h_interface, layout.band, layout.h_far, layout.half_width, layout.half_height, layout.refinements]
+    keys = ("h_interface_um", "band_um", "h_far_um", "half_width_um", "half_height_um")
+    stored = [f.attrs.get(key) for key in keys] + [f.attrs.get("mesh_refinements", 0), f.attrs.get("mesh_mirrored", 0)]
+    wanted = [layout.h_interface, layout.band, layout.h_far, layout.half_width, layout.half_height]
+    wanted += [layout.refinements, layout.mirrored]
     return all(value is not None and float(value) == float(w) for value, w in zip(stored, wanted, strict=True))
 
 
@@ -94,7 +96,8 @@ def _interpolated_C(run_dir: str, f: h5py.File, problem: PhaseFieldProblem) -> n
     contour = np.array(f["mesh_contour_um"]) if "mesh_contour_um" in f else None
     nd = Dimensionless.from_config(old_config)
     refinements = int(f.attrs.get("mesh_refinements", 0))  # absent: written before 0.17, netgen's mesh itself
-    old = PhaseFieldProblem(old_config, default_layout(old_config, nd, contour, refinements))
+    mirrored = bool(f.attrs.get("mesh_mirrored", False))  # absent: written before 0.20, netgen's whole box
+    old = PhaseFieldProblem(old_config, default_layout(old_config, nd, contour, refinements, mirrored))
     return transfer_C(old, problem, np.array(f["u"]))
 
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..fem.interface_mesh import REFINEMENTS, InterfaceMesh
+from ..fem.interface_mesh import MIRRORED, REFINEMENTS, InterfaceMesh
 from ..fem.problem import PhaseFieldProblem, default_layout
 from ..fem.remesh import remesh
 from ..io.state_io import load_state_C, load_state_multipliers, state_contour
@@ -147,8 +147,10 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     if resume is None and config.initial.shape == "from" and config.mesh.kind == "adaptive":
         contour = state_contour(config.initial.from_run)  # an adaptive run's state: start on its mesh
     nd = Dimensionless.from_config(config)
-    refinements = resume.mesh_refinements if resume is not None and resume.mesh_contour is not None else REFINEMENTS
-    layout = None if contour is None else default_layout(config, nd, contour, refinements)
+    refinements, mirrored = REFINEMENTS, MIRRORED
+    if resume is not None and resume.mesh_contour is not None:  # rebuilt as the checkpoint's mesh
+        refinements, mirrored = resume.mesh_refinements, resume.mesh_mirrored
+    layout = None if contour is None else default_layout(config, nd, contour, refinements, mirrored)
     problem = PhaseFieldProblem(config, layout)
     traction = problem.maxwell.observer() if problem.maxwell is not None else None
     nd, tau = problem.nd, problem.scales.time

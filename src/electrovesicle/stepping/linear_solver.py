@@ -21,11 +21,13 @@ import numpy as np
 from netgen.meshing import NgException
 
 __all__ = [
+    "CONTRACTION_MEMORY",
     "SOLVER_ERRORS",
     "JacobianCache",
     "RefreshPolicy",
     "SingularMatrixError",
     "available_solvers",
+    "contraction_estimate",
     "parallel_section",
     "resolve_solver",
     "threads",
@@ -180,6 +182,23 @@ class RefreshPolicy:
     rate_change: float = 0.5
 
 
+CONTRACTION_MEMORY = 0.3
+"""How much of the previous contraction estimate a Newton solve keeps per iteration (CVODE's CRDOWN)."""
+
+
+def contraction_estimate(history: list[float]) -> float:
+    """Newton's contraction rate from its update sizes (at least two): rho_k = max(0.3 rho_(k-1), |d_k| / |d_(k-1)|).
+
+    The last ratio alone can be small by chance while the iteration has not settled: with the
+    leak-free densities' nearly undetermined multipliers the updates 1, 0.34, 5.6e-3 were followed by 4.9e-3, and
+    the solve had stopped 0.5 % short in dp and gamma (docs/decisions.md, Numerics).
+    """
+    rho = history[1] / max(history[0], 1e-300)
+    for previous, current in zip(history[1:-1], history[2:], strict=True):
+        rho = max(CONTRACTION_MEMORY * rho, current / max(previous, 1e-300))
+    return rho
+
+
 class JacobianCache:
     """Assemble, factor and keep the Newton matrix of a residual form.
 
@@ -238,13 +257,14 @@ class JacobianCache:
 
         With contraction rho < 1 the distance to the solution after the last update is about
         |delta| rho / (1 - rho) (the standard estimate of modified Newton codes); the reference path
-        (``every_iteration``) uses the plain test |delta| <= tol.
+        (``every_iteration``) uses the plain test |delta| <= tol. rho is :func:`contraction_estimate`, which
+        remembers a slower earlier contraction: one lucky ratio does not end the solve.
         """
         if history[-1] <= tol:
             return True
         if self.policy.every_iteration or len(history) < 2:
             return False
-        rho = history[-1] / max(history[-2], 1e-300)
+        rho = contraction_estimate(history)
         return rho < 1.0 and history[-1] * rho / (1.0 - rho) <= tol
 
     def refresh(self, vec: ng.BaseVector, rate: float) -> None:
