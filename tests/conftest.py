@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 matplotlib.use("Agg")
+pytest.register_assert_rewrite("earlier_mesh_files")  # its asserts report their values, as a test's do
 
 from electrovesicle import load_preset  # noqa: E402
 from electrovesicle.model.config_io import apply_overrides  # noqa: E402

@@ -5,24 +5,18 @@ from __future__ import annotations
 
 import dataclasses
 
-import h5py
 import numpy as np
 import pytest
+from earlier_mesh_files import assert_an_earlier_state_file_is_interpolated, resume_an_earlier_checkpoint
 from scipy.spatial import cKDTree
-from test_adaptive_mesh import ADAPTIVE, _Interrupt
+from test_adaptive_mesh import ADAPTIVE
 from test_refined_interface_mesh import _band_edges
 
 from electrovesicle import run
 from electrovesicle.fem.interface_mesh import MIRRORED, InterfaceMesh
-from electrovesicle.fem.problem import PhaseFieldProblem, default_layout
-from electrovesicle.fem.remesh import transfer_vectors
-from electrovesicle.io.checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint, save_checkpoint
-from electrovesicle.io.state_io import STATE_FILE, save_state
+from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.model.config_io import apply_overrides, load_preset
-from electrovesicle.model.scaling import Dimensionless
 from electrovesicle.observe.observables import observe
-from electrovesicle.simulation.driver import simulate
-from electrovesicle.stepping.stepper import SolverState
 
 
 def _config(preset: str = "cell-case1", extra: tuple[str, ...] = ()):
@@ -82,39 +76,12 @@ def test_a_vesicle_on_the_mid_plane_stays_there_in_a_field():
 
 def test_a_state_file_on_the_whole_box_mesh_is_interpolated_from_that_mesh(tmp_path):
     """A state file without ``mesh_mirrored`` lives on netgen's whole-box mesh: rebuilt as such and interpolated
-    onto today's mirrored mesh (a copy would put C on the wrong nodes)."""
-    first = run(_config(), out=tmp_path / "first")
-    old = _whole_box(first.problem)
-    (u_old,) = transfer_vectors(first.problem, old, [first.state.u])
-    path = tmp_path / "first" / STATE_FILE
-    save_state(path, old, first.summary["time"], u_old)
-    with h5py.File(path, "a") as f:
-        del f.attrs["mesh_mirrored"]  # as written before 0.20
-    again = run(_config(extra=("initial.shape=from", f"initial.from={tmp_path}/first", "time.t_end=1e-3")))
-    assert again.summary["elements"] == first.summary["elements"]  # today's mesh around the same contour
-    before, after = first.history[-1], again.history[0]
-    assert after["contour_volume_ratio"] == pytest.approx(before["contour_volume_ratio"], abs=2e-3)
-    assert after["aspect_ratio"] == pytest.approx(before["aspect_ratio"], abs=2e-3)
+    onto today's mirrored mesh."""
+    assert_an_earlier_state_file_is_interpolated(tmp_path, _config(), {"mirrored": False}, "mesh_mirrored")
 
 
 def test_a_checkpoint_on_the_whole_box_mesh_resumes_on_it(tmp_path):
     """A format-3 checkpoint (no ``mesh_mirrored``) is read as netgen's whole-box mesh and the run continues there."""
     config = _config(extra=("output.checkpoint_every=1",))
-    simulate(config, [Checkpointer(tmp_path, 1), _Interrupt(3)])
-    checkpoint = load_checkpoint(tmp_path / CHECKPOINT_FILE)
-    assert checkpoint.mesh_mirrored is MIRRORED is True
-    nd = Dimensionless.from_config(config)
-    mirrored = PhaseFieldProblem(config, default_layout(config, nd, checkpoint.mesh_contour))
-    problem = PhaseFieldProblem(config, default_layout(config, nd, checkpoint.mesh_contour, mirrored=False))
-    state = checkpoint.state
-    moved = transfer_vectors(mirrored, problem, [state.u, *(u for _, u in state.previous)])
-    previous = tuple((t, u) for (t, _), u in zip(state.previous, moved[1:], strict=True))
-    old = dataclasses.replace(checkpoint, state=SolverState(state.t, moved[0], previous), mesh_mirrored=False)
-    save_checkpoint(tmp_path / CHECKPOINT_FILE, old)
-    with h5py.File(tmp_path / CHECKPOINT_FILE, "a") as f:
-        del f.attrs["mesh_mirrored"]
-        f.attrs["format"] = 3
-    resumed = simulate(config, [Checkpointer(tmp_path, 1)], resume=load_checkpoint(tmp_path / CHECKPOINT_FILE))
-    assert resumed.status == "reached t_end" and resumed.stats.remeshes == 0
-    assert resumed.summary["elements"] == problem.mesh.ne != mirrored.mesh.ne
-    assert _unmatched(resumed.problem) > 0.9
+    resumed, _, today = resume_an_earlier_checkpoint(tmp_path, config, {"mirrored": False}, "mesh_mirrored", 3)
+    assert _unmatched(resumed.problem) > 0.9 and _unmatched(today) == 0.0

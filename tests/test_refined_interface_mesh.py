@@ -5,22 +5,15 @@ from __future__ import annotations
 
 import dataclasses
 
-import h5py
 import numpy as np
 import pytest
+from earlier_mesh_files import assert_an_earlier_state_file_is_interpolated, resume_an_earlier_checkpoint
 from scipy.spatial import cKDTree
-from test_adaptive_mesh import ADAPTIVE, _Interrupt
+from test_adaptive_mesh import ADAPTIVE
 
-from electrovesicle import run
 from electrovesicle.fem.interface_mesh import REFINEMENTS, InterfaceMesh, resample_polyline
-from electrovesicle.fem.problem import PhaseFieldProblem, default_layout
-from electrovesicle.fem.remesh import transfer_vectors
-from electrovesicle.io.checkpoint import CHECKPOINT_FILE, Checkpointer, load_checkpoint, save_checkpoint
-from electrovesicle.io.state_io import STATE_FILE, save_state
+from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.model.config_io import apply_overrides, load_preset
-from electrovesicle.model.scaling import Dimensionless
-from electrovesicle.simulation.driver import simulate
-from electrovesicle.stepping.stepper import SolverState
 
 SHORT = [*ADAPTIVE, "initial.shape=prolate", "time.t_end=2"]
 
@@ -63,37 +56,11 @@ def test_a_state_file_on_netgens_own_mesh_is_interpolated_from_that_mesh(tmp_pat
     """A state file without ``mesh_refinements`` lives on netgen's own mesh: rebuilt as such and interpolated (a
     copy would put C on the wrong nodes, an interpolation from the refined mesh would read a vector of the wrong
     length)."""
-    first = run(_config(), out=tmp_path / "first")
-    old = _on_netgens_own_mesh(first.problem)
-    (u_old,) = transfer_vectors(first.problem, old, [first.state.u])
-    path = tmp_path / "first" / STATE_FILE
-    save_state(path, old, first.summary["time"], u_old)
-    with h5py.File(path, "a") as f:
-        del f.attrs["mesh_refinements"]  # as written before 0.17
-    again = run(_config(("initial.shape=from", f"initial.from={tmp_path}/first", "time.t_end=1e-3")))
-    assert again.summary["elements"] == first.summary["elements"]  # today's mesh around the same contour
-    before, after = first.history[-1], again.history[0]
-    assert after["contour_volume_ratio"] == pytest.approx(before["contour_volume_ratio"], abs=2e-3)
-    assert after["aspect_ratio"] == pytest.approx(before["aspect_ratio"], abs=2e-3)
+    assert_an_earlier_state_file_is_interpolated(tmp_path, _config(), {"refinements": 0}, "mesh_refinements")
 
 
 def test_a_checkpoint_on_netgens_own_mesh_resumes_on_it(tmp_path):
     """A format-2 checkpoint (no ``mesh_refinements``) is read as netgen's own mesh and the run continues there."""
     config = _config(("output.checkpoint_every=1",))
-    simulate(config, [Checkpointer(tmp_path, 1), _Interrupt(3)])
-    checkpoint = load_checkpoint(tmp_path / CHECKPOINT_FILE)
-    assert checkpoint.mesh_refinements == REFINEMENTS
-    nd = Dimensionless.from_config(config)
-    refined = PhaseFieldProblem(config, default_layout(config, nd, checkpoint.mesh_contour))
-    problem = PhaseFieldProblem(config, default_layout(config, nd, checkpoint.mesh_contour, refinements=0))
-    state = checkpoint.state
-    moved = transfer_vectors(refined, problem, [state.u, *(u for _, u in state.previous)])
-    previous = tuple((t, u) for (t, _), u in zip(state.previous, moved[1:], strict=True))
-    old = dataclasses.replace(checkpoint, state=SolverState(state.t, moved[0], previous), mesh_refinements=0)
-    save_checkpoint(tmp_path / CHECKPOINT_FILE, old)
-    with h5py.File(tmp_path / CHECKPOINT_FILE, "a") as f:
-        del f.attrs["mesh_refinements"]
-        f.attrs["format"] = 2
-    resumed = simulate(config, [Checkpointer(tmp_path, 1)], resume=load_checkpoint(tmp_path / CHECKPOINT_FILE))
-    assert resumed.status == "reached t_end" and resumed.stats.remeshes == 0
-    assert resumed.summary["elements"] == problem.mesh.ne != refined.mesh.ne
+    resumed, earlier, _ = resume_an_earlier_checkpoint(tmp_path, config, {"refinements": 0}, "mesh_refinements", 2)
+    assert isinstance(earlier.layout, InterfaceMesh) and earlier.layout.refinements == 0 != REFINEMENTS
