@@ -3,7 +3,8 @@
 Usage: python benchmarks/adaptive_cost.py [PRESET ...] [--set k=v ...]
 
 For each preset (default: cell-case1 cell-case2) runs to equilibrium on the paper mesh (mesh.kind = uniform), on the
-adaptive mesh at h_interface = b/4 (the 0.9 default) and on the default adaptive mesh (b/6), one after the other,
+adaptive mesh at h_interface = b/4 (the 0.9 default) and on the default adaptive mesh (b/6), the last solved on its
+upper half (a symmetric run) and on the whole mesh, one after the other,
 and prints a markdown table: wall and CPU time, steps,
 rejections, Newton iterations, factorizations, elements, unknowns, remeshes and their time, and the resulting
 aspect ratio and energies (docs/performance.md 0.9).
@@ -19,8 +20,14 @@ from electrovesicle.model.config_io import apply_overrides, load_preset
 from electrovesicle.observe.observables import EV
 from electrovesicle.simulation.run import run
 
-MESHES = {"paper mesh": ["mesh.kind=uniform"], "adaptive b/4": ["h/b=4"], "adaptive default": []}
-"""Overrides per mesh; "h/b=N" sets mesh.h_interface to the config's b / N."""
+MESHES = {
+    "paper mesh": ["mesh.kind=uniform"],
+    "adaptive b/4": ["h/b=4"],
+    "adaptive default": [],
+    "adaptive default, whole mesh": ["mesh.symmetry=none"],
+}
+"""Overrides per mesh; "h/b=N" sets mesh.h_interface to the config's b / N; the last row solves a symmetric run on
+the whole mesh instead of its upper half (docs/model.md §14)."""
 
 
 def main() -> None:

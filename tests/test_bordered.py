@@ -11,7 +11,8 @@ from electrovesicle.stepping.bordered_jacobian import BorderedJacobian
 from electrovesicle.stepping.linear_solver import JacobianCache, RefreshPolicy
 from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
-COARSE_ADAPTIVE = ["phase_field.b=1e-6", "mesh.h_interface=5e-7"]
+COARSE_ADAPTIVE = ["phase_field.b=1e-6", "mesh.h_interface=5e-7", "mesh.symmetry=none"]
+"""The whole mesh: the bordered algebra is checked on asymmetric states (the mirrored solve: test_mirror_solve.py)."""
 
 
 @pytest.mark.parametrize(

@@ -21,6 +21,7 @@ import ngsolve as ng
 import numpy as np
 
 from . import forms
+from .quadrature import energy_measure
 
 if TYPE_CHECKING:
     from .problem import PhaseFieldProblem
@@ -39,7 +40,9 @@ class BorderedSystem:
         self.problem = p = problem
         components = [p.space.components[i] for i in range(len(p.space.components)) if i not in (2, 3)]
         self.space = ng.FESpace(components)
-        self.freedofs = self.space.FreeDofs()
+        n = p.n_scalar
+        blocks = None if p.mirror is None else tuple((o - 2 * (o > 2 * n), sign) for o, sign in p.mirror.blocks)
+        self.freedofs = p.free_dofs(self.space, blocks)  # x's offsets: the multipliers removed
         self.state = ng.GridFunction(self.space)
         self.dp, self.gam = ng.Parameter(0.0), ng.Parameter(0.0)
         trial, test = self.space.TrialFunction(), self.space.TestFunction()
@@ -48,17 +51,18 @@ class BorderedSystem:
         C, v = self.state.components[0], test[0]
         self.column_forms = []
         area_C = C if p.symmetric_area else None
+        r, dx, dx_constraint = p.form_weight, p.form_measure(energy_measure), p.form_measure(p.constraint_rule)
         for column in forms.multiplier_columns(ng.grad(C), v, ng.grad(v), p.nd.b, p.volume_slope(C), area_C):
             form = ng.LinearForm(self.space)
-            form += column * p.r * p.dx
+            form += column * r * dx
             self.column_forms.append(form)
         self.constraint_forms = []
         for density in p.constraint_densities(trial[0], self.dp, self.gam):
             form = ng.BilinearForm(self.space)
-            form += ng.Variation(density * p.r * p.dx_constraint)
+            form += ng.Variation(density * r * dx_constraint)
             self.constraint_forms.append(form)
         self._densities = p.constraint_densities(self.state.components[0], self.dp, self.gam)
-        n, full = p.n_scalar, p.space.ndof
+        full = p.space.ndof
         self.reduced = np.r_[0 : 2 * n, 2 * n + 2 : full]  # full-vector indices of x
         self.multipliers = np.array([2 * n, 2 * n + 1])  # full-vector indices of m
         self._residual = self.state.vec.CreateVector()
@@ -72,7 +76,7 @@ class BorderedSystem:
     def _constraints(self) -> np.ndarray:
         """The two constraint rows' values at the held state (the full residual's m entries)."""
         p = self.problem
-        return np.array(p.integrate_constraints([d * p.r for d in self._densities]))
+        return np.array(p.integrate_constraints([d * p.form_weight for d in self._densities]))
 
     def borders(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """B (n_x, 2), R^T (2, n_x) and D (2, 2) at the held state."""

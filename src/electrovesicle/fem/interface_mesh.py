@@ -27,7 +27,16 @@ from netgen.meshing import Mesh as NetgenMesh
 from ngsolve import Mesh
 from scipy.spatial import cKDTree
 
-__all__ = ["GRADING", "MIRRORED", "REFINED_GRADING", "REFINEMENTS", "InterfaceMesh", "resample_polyline"]
+__all__ = [
+    "GRADING",
+    "LOWER",
+    "MIRRORED",
+    "REFINED_GRADING",
+    "REFINEMENTS",
+    "UPPER",
+    "InterfaceMesh",
+    "resample_polyline",
+]
 
 GRADING = 0.3
 """netgen's grading: how fast the element size may grow away from the band (0 uniform ... 1 abrupt)."""
@@ -37,6 +46,8 @@ REFINEMENTS = 1
 MIRRORED = True
 """Whether a new interface mesh is the mirror image of its upper half (False: netgen meshes the whole box, as up to
 0.19; such meshes are still rebuilt for their checkpoints and state files)."""
+UPPER, LOWER = "upper", "lower"
+"""The mirrored mesh's two materials: the half z >= 0 netgen meshed and its mirror image."""
 REFINED_GRADING = 0.5
 """netgen's grading of the coarse mesh that is refined: a refinement halves every size, so the growth per unit
 length halves; 0.5 gives the element count of the direct mesh at grading 0.3 within 2 % (docs/decisions.md)."""
@@ -200,11 +211,11 @@ def _upper_half_and_its_mirror_image(cut: NetgenMesh) -> NetgenMesh:
         ids[i] = mesh.Add(MeshPoint(Pnt(r, z, 0.0)))
     for i in used:
         image[i] = ids[i] if on_plane[i] else mesh.Add(MeshPoint(Pnt(float(xy[i, 0]), -float(xy[i, 1]), 0.0)))
-    domain = mesh.AddRegion("default", dim=2)
+    halves = mesh.AddRegion(UPPER, dim=2), mesh.AddRegion(LOWER, dim=2)
     regions = {name: mesh.AddRegion(name, dim=1) for name in ("bottom", "right", "top", "left")}
     for vertices in upper:
-        mesh.Add(Element2D(domain, [ids[i] for i in vertices]))
-        mesh.Add(Element2D(domain, [image[i] for i in reversed(vertices)]))
+        mesh.Add(Element2D(halves[0], [ids[i] for i in vertices]))
+        mesh.Add(Element2D(halves[1], [image[i] for i in reversed(vertices)]))
     mirror_of = {"top": "bottom", "right": "right", "left": "left"}
     for segment in cut.Elements1D():
         name = cut.GetBCName(segment.index - 1)

@@ -26,6 +26,7 @@ from .geometry import extract_contour
 from .interface_mesh import MIRRORED, REFINEMENTS, InterfaceMesh
 from .maxwell_coupling import MaxwellCoupling
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
+from .mirror_symmetry import MirrorCoupling
 from .observation import Observation
 from .potential_coupling import PotentialCoupling
 from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
@@ -85,11 +86,11 @@ def initial_distance(config: Config, nd: Dimensionless) -> ng.CoefficientFunctio
     return spheroid_distance(a, c, nd.z0)
 
 
-class PhaseFieldProblem(PotentialCoupling, Observation):
+class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
     """Mesh, spaces, initial state and residual of the gradient flow with its constraints.
 
-    The potential of the paper model (:class:`PotentialCoupling`) and what a state tells (:class:`Observation`)
-    are mixed in from their own modules.
+    The potential of the paper model (:class:`PotentialCoupling`), the solve on the upper half of a symmetric run
+    (:class:`MirrorCoupling`) and what a state tells (:class:`Observation`) are mixed in from their own modules.
 
     Args:
         config: run parameters (SI).
@@ -119,7 +120,8 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         # exact for the multiplier rows (quadrature.py); with r the localized volume density is of degree 7, the
         # symmetric area density of degree 9
         smooth = self.localized_volume or self.symmetric_area
-        self.dx_constraint = energy_measure() if smooth else constraint_measure()
+        self.constraint_rule = energy_measure if smooth else constraint_measure
+        self.dx_constraint = self.constraint_rule()
         self.domain_measure = self.integrate(self.r)  # V_1 / (2 pi)
         self.maxwell = MaxwellCoupling(self) if config.field.model == "maxwell" else None
         # V_0 / (2 pi) and A_0 / (2 pi) in solver units; Parameters, so forms built earlier see updates
@@ -127,6 +129,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self._target_area = ng.Parameter(0.0)
         self.n_scalar = self.scalar_space.ndof
         self.n_vertices = self.mesh.nv
+        self.mirror = self._mirror_symmetry()
         self._located: tuple[np.ndarray, np.ndarray, object] | None = None  # last located points (see sample)
         # the Newton matrix keeps the multipliers out of the element assembly on the triangle meshes, where that
         # assembly costs most (fem/bordered.py); the box meshes keep the full matrix, and their results to the bit
@@ -151,8 +154,9 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         return float(ng.Integrate(integrand * self.dx, self.mesh))
 
     def integrate_constraints(self, integrands: list[ng.CoefficientFunction]) -> list[float]:
-        """Integrals with the constraint rows' rule (``dx_constraint``), as the residual's multiplier rows."""
-        return [float(ng.Integrate(f * self.dx_constraint, self.mesh)) for f in integrands]
+        """Integrals (of densities times :attr:`form_weight`) as the residual's multiplier rows integrate them."""
+        measure = self.form_measure(self.constraint_rule)
+        return [float(ng.Integrate(f * measure, self.mesh)) for f in integrands]
 
     def integrate_many(self, integrands: list[ng.CoefficientFunction]) -> list[float]:
         """:meth:`integrate` of several integrands in one pass over the mesh (shared subexpressions once).
@@ -230,6 +234,9 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         self.solution.components[2].vec[:] = multipliers[0]
         self.solution.components[3].vec[:] = multipliers[1]
         u = self.get_solution()
+        self.match_symmetry(u)
+        u = self.symmetrized(u)
+        self.set_solution(u)
         C_cf = self.solution.components[0]
         self.target_volume = self.integrate(self.volume_density(C_cf) * self.r)
         self.target_area = self.integrate(self.area_density(C_cf) * self.r)
@@ -283,10 +290,10 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         gC = self.solution.components[0]
         self.solution.components[1].vec.data = self.project_P(gC)
         if self.staggered:
-            return self.refresh_potential(self.get_solution())
+            return self.symmetrized(self.refresh_potential(self.get_solution()))
         if self.flexoelectric:
             self.solution.components[5].vec.data = self.project_S(gC, self.solution.components[4])
-        return self.get_solution()
+        return self.symmetrized(self.get_solution())
 
     @cached_property
     def _mass_inverse(self) -> ng.BaseMatrix:
@@ -329,8 +336,9 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         a = ng.BilinearForm(self.space)
         self.add_flow_rows(a, (C, P, *field), (v, q, *field_test), dp, gam)
         volume_row, area_row = self.constraint_densities(C, dp, gam)
-        a += volume_row * lam * self.r * self.dx_constraint
-        a += area_row * mu * self.r * self.dx_constraint
+        r, dx = self.form_weight, self.form_measure(self.constraint_rule)
+        a += volume_row * lam * r * dx
+        a += area_row * mu * r * dx
         return a
 
     def add_flow_rows(self, a: ng.BilinearForm, trial: tuple, test: tuple, dp: CF, gam: CF) -> None:
@@ -339,7 +347,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
         C, P, *field = trial
         v, q, *field_test = test
         dC_dt = self.rate * C + self.history
-        r, dx = self.r, self.dx
+        r, dx = self.form_weight, self.form_measure(energy_measure)
         slope = self.volume_slope(C)
         flow = forms.phase_equation(
             dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0, slope, self.symmetric_area
@@ -354,7 +362,7 @@ class PhaseFieldProblem(PotentialCoupling, Observation):
             if S is not None:
                 a += self.electric.projection_row(S, ng.grad(C), grad_phi, field_test[1]) * r * dx
             if self.frozen_phi is None:
-                a += self.electric.phi_row(C, grad_phi, ng.grad(w)) * r * conduction_measure()
+                a += self.electric.phi_row(C, grad_phi, ng.grad(w)) * r * self.form_measure(conduction_measure)
             else:  # staggered: the phi unknown just holds the frozen potential
                 a += (phi - self.frozen_phi) * w * r * dx
         if self.maxwell is not None:  # the Maxwell traction, docs/model.md §12.4

@@ -39,23 +39,24 @@ SHEET_ORDER = 6
 0.25 um, h = b/2) to the same four digits; order 6 assembles the AC form 1.6x faster than 14."""
 
 
-def _measure(order: int) -> ng.comp.DifferentialSymbol:
-    return ng.dx(intrules={et: ng.IntegrationRule(et, order) for et in (ng.ET.QUAD, ng.ET.TRIG)})
+def _measure(order: int, region: ng.comp.Region | None = None) -> ng.comp.DifferentialSymbol:
+    rules = {et: ng.IntegrationRule(et, order) for et in (ng.ET.QUAD, ng.ET.TRIG)}
+    return ng.dx(intrules=rules) if region is None else ng.dx(definedon=region, intrules=rules)
 
 
-def energy_measure() -> ng.comp.DifferentialSymbol:
-    """dx with the rule of order ENERGY_ORDER."""
-    return _measure(ENERGY_ORDER)
+def energy_measure(region: ng.comp.Region | None = None) -> ng.comp.DifferentialSymbol:
+    """dx with the rule of order ENERGY_ORDER (over ``region``, default the whole mesh)."""
+    return _measure(ENERGY_ORDER, region)
 
 
-def constraint_measure() -> ng.comp.DifferentialSymbol:
+def constraint_measure(region: ng.comp.Region | None = None) -> ng.comp.DifferentialSymbol:
     """dx with the rule of order CONSTRAINT_ORDER (the area and volume rows of the residual)."""
-    return _measure(CONSTRAINT_ORDER)
+    return _measure(CONSTRAINT_ORDER, region)
 
 
-def conduction_measure() -> ng.comp.DifferentialSymbol:
+def conduction_measure(region: ng.comp.Region | None = None) -> ng.comp.DifferentialSymbol:
     """dx with the rule of order CONDUCTION_ORDER."""
-    return _measure(CONDUCTION_ORDER)
+    return _measure(CONDUCTION_ORDER, region)
 
 
 def sheet_measure() -> ng.comp.DifferentialSymbol:

@@ -69,6 +69,7 @@ def transfer_vectors(old: PhaseFieldProblem, new: PhaseFieldProblem, vectors: li
         volume, area = old.held_functionals.volume(old_C), old.held_functionals.area(old_C)
         v[:n_new] = restore_constraints(C, nodes, new.held_functionals, volume, area)
         out.append(v)
+    out = [new.symmetrized(v) for v in out]
     out[0] = new.consistent_state(out[0])
     return out
 
@@ -95,5 +96,7 @@ def remesh(
     assert isinstance(layout, InterfaceMesh), "only the adaptive mesh is remeshed"
     new_layout = dataclasses.replace(layout, contour=np.asarray(contour))  # the same sizes and generator
     new = PhaseFieldProblem(problem.config, new_layout)
+    if problem.mirror is None:  # a run that is not symmetric stays on the whole mesh
+        new.drop_symmetry()
     new.target_volume, new.target_area = problem.target_volume, problem.target_area
     return new, transfer_vectors(problem, new, vectors)

@@ -167,6 +167,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
     else:
         problem.target_volume, problem.target_area = resume.target_volume, resume.target_area
         state, stats, dt = resume.state, resume.stats, resume.next_dt
+        problem.match_symmetry(state.u)  # a checkpoint of a symmetric run is exactly symmetric
         context = Context(
             config, problem, state, resume.history[-1]["dt_s"], stats, list(resume.history), next_dt=dt, resumed=True
         )

@@ -78,4 +78,4 @@ class BorderedJacobian(JacobianCache):
             column.FV().NumPy()[:] = B[:, j]
             solved.data = inner * column
             Y[:, j] = solved.FV().NumPy()
-        self.inverse = BorderedInverse(s, inner, Y, R, D - R @ Y)
+        self.inverse = s.problem.mirrored_inverse(BorderedInverse(s, inner, Y, R, D - R @ Y))

@@ -91,7 +91,7 @@ def _newton(
     Held out, the iteration converges to the state where everything but a net axial force lambda t balances.
     """
     form = problem.residual_form()
-    shift = _axial_shift(problem, u) if hold else None
+    shift = _axial_shift(problem, u) if hold and problem.mirror is None else None  # no shift in the symmetric space
     problem.rate.Set(rate)
     problem.history.vec.FV().NumPy()[:] = -rate * u[: problem.n_scalar]
     problem.set_solution(u)

@@ -1,0 +1,190 @@
+"""The mirror-symmetric subspace of a run that is symmetric about the electrodes' mid-plane z = 0 (model.md §14).
+
+With e11 = 0 and an initial shape centred at z = 0 the model is symmetric under z -> -z: C and P are even and phi
+is odd (the electrodes hold phi = +-phi0, so phi = 0 on the mid-plane). On the mirrored interface mesh every dof of
+an order-2 H1 space has its mirror image, so an even field is fixed by its dofs at z >= 0 and an odd one by those
+at z > 0. Tested with the symmetrized basis functions, the residual of the whole mesh is the residual integrated
+over the upper half with the weight 2 r (a basis function off the plane lives in one half; one on the plane is its
+own image and gets equal halves). So the forms integrate over the upper half only, the Newton matrix is factored
+on the upper half's dofs, and each update is extended to the lower half by its mirror image: half the assembly and
+half the factorization, and the state the rest of the code sees is the whole, exactly symmetric one.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import ngsolve as ng
+import numpy as np
+from scipy.spatial import cKDTree
+
+from ..model.parameters import Config
+from ..model.scaling import Dimensionless
+from .interface_mesh import UPPER, InterfaceMesh
+
+if TYPE_CHECKING:
+    from .transfer import NodalP2
+
+CF = Any  # an ngsolve CoefficientFunction
+
+__all__ = ["MirrorCoupling", "MirrorSymmetry", "MirroredInverse", "SYMMETRY_TOL", "mirror_images"]
+
+SYMMETRY_TOL = 1e-8
+"""A state whose C differs from its mirror image by more than this (max over the dofs) is solved on the whole mesh."""
+MATCH_TOL = 1e-9
+"""Distance (relative to the box) within which a node's mirror image must lie on a mirrored mesh."""
+
+
+def mirror_images(points: np.ndarray) -> np.ndarray | None:
+    """Index of each node's mirror image (r, -z) among ``points`` (n, 2); None if some node has none."""
+    pts = np.asarray(points, dtype=float)
+    scale = max(float(np.max(np.abs(pts))), 1.0)
+    distance, image = cKDTree(pts).query(pts * np.array([1.0, -1.0]))
+    if np.max(distance) > MATCH_TOL * scale:
+        return None
+    return np.asarray(image, dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class MirrorSymmetry:
+    """Which dofs of a vector of stacked order-2 fields mirror which, and with what sign.
+
+    Attributes:
+        image: mirror image of each scalar dof (a permutation and its own inverse).
+        lower: scalar dofs strictly below the mid-plane.
+        on_plane: scalar dofs on the mid-plane.
+        blocks: (offset, parity) of each stacked field: +1 even (C, P), -1 odd (phi).
+    """
+
+    image: np.ndarray
+    lower: np.ndarray
+    on_plane: np.ndarray
+    blocks: tuple[tuple[int, int], ...]
+
+    @classmethod
+    def of_nodes(cls, points: np.ndarray, blocks: tuple[tuple[int, int], ...]) -> MirrorSymmetry | None:
+        """The symmetry of the scalar space whose dofs sit at ``points`` (um); None if the mesh is not mirrored."""
+        image = mirror_images(points)
+        if image is None:
+            return None
+        z = np.asarray(points, dtype=float)[:, 1]
+        on_plane = image == np.arange(len(image))
+        return cls(image, np.nonzero((z < 0.0) & ~on_plane)[0], np.nonzero(on_plane)[0], blocks)
+
+    def with_blocks(self, blocks: tuple[tuple[int, int], ...]) -> MirrorSymmetry:
+        """The same scalar map for another stacking of the fields (e.g. the Newton matrix's reduced space)."""
+        return MirrorSymmetry(self.image, self.lower, self.on_plane, blocks)
+
+    def free(self, freedofs: ng.BitArray) -> ng.BitArray:
+        """``freedofs`` without the lower half's dofs, and without the odd fields' dofs on the plane (phi = 0)."""
+        free = np.array(freedofs, dtype=bool)
+        for offset, parity in self.blocks:
+            free[offset + self.lower] = False
+            if parity < 0:
+                free[offset + self.on_plane] = False
+        return ng.BitArray(free.tolist())
+
+    def extend(self, u: np.ndarray) -> np.ndarray:
+        """u with its lower half (and the odd fields' plane) set from the upper half's mirror image, in place."""
+        for offset, parity in self.blocks:
+            u[offset + self.lower] = parity * u[offset + self.image[self.lower]]
+            if parity < 0:
+                u[offset + self.on_plane] = 0.0
+        return u
+
+    def asymmetry(self, u: np.ndarray, offset: int = 0) -> float:
+        """max |f - f o mirror| of the even field at ``offset`` (C by default)."""
+        n = len(self.image)
+        field = u[offset : offset + n]
+        return float(np.max(np.abs(field - field[self.image]))) if n else 0.0
+
+
+class MirroredInverse(ng.BaseMatrix):
+    """An inverse on the upper half's dofs, its result extended to the lower half (:meth:`MirrorSymmetry.extend`).
+
+    Args:
+        inner: the inverse (an NGSolve operator on vectors of the stacked fields).
+        symmetry: the fields' mirror map in that stacking.
+    """
+
+    def __init__(self, inner: Any, symmetry: MirrorSymmetry) -> None:
+        super().__init__()
+        self.inner, self.symmetry = inner, symmetry
+
+    def Height(self) -> int:  # noqa: N802 (NGSolve's interface)
+        return int(self.inner.height)
+
+    def Width(self) -> int:  # noqa: N802
+        return int(self.inner.width)
+
+    def Mult(self, x: ng.BaseVector, y: ng.BaseVector) -> None:  # noqa: N802
+        y.data = self.inner * x
+        self.symmetry.extend(y.FV().NumPy())
+
+
+class MirrorCoupling:
+    """Whether a problem is solved on the upper half, and the forms' weight, measures and free dofs that follow.
+
+    A mixin of :class:`~electrovesicle.fem.problem.PhaseFieldProblem`; :attr:`mirror` is set when the problem is
+    built (and dropped by :meth:`match_symmetry` for a state that is not symmetric).
+    """
+
+    config: Config
+    nd: Dimensionless
+    layout: Any
+    mesh: ng.Mesh
+    r: Any
+    n_scalar: int
+    field_on: bool
+    mirror: MirrorSymmetry | None
+
+    if TYPE_CHECKING:
+
+        @property
+        def p2_nodes(self) -> NodalP2: ...
+
+    def _mirror_symmetry(self) -> MirrorSymmetry | None:
+        """The dofs' mirror map, if this run may be solved on the upper half (``mesh.symmetry``, module docstring)."""
+        layout, nd = self.layout, self.nd
+        eligible = isinstance(layout, InterfaceMesh) and layout.mirrored and self.config.mesh.symmetry == "mirror"
+        if not eligible or nd.e11 != 0.0 or nd.z0 != 0.0:  # e11 breaks the symmetry in both field models
+            return None
+        n = self.n_scalar
+        blocks = ((0, 1), (n, 1)) + (((2 * n + 2, -1),) if self.field_on else ())
+        return MirrorSymmetry.of_nodes(self.p2_nodes.points, blocks)
+
+    def match_symmetry(self, u: np.ndarray) -> None:
+        """Solve on the whole mesh from now on if the state u is not mirror-symmetric (e.g. an earlier run's).
+
+        Call before the forms are built: they integrate over the upper half only while :attr:`mirror` is set.
+        """
+        if self.mirror is not None and self.mirror.asymmetry(u) > SYMMETRY_TOL:
+            self.drop_symmetry()
+
+    def drop_symmetry(self) -> None:
+        """Solve on the whole mesh (no mirror map)."""
+        self.mirror = None
+
+    def symmetrized(self, u: np.ndarray) -> np.ndarray:
+        """u with its lower half the mirror image of its upper half (u itself without a mirror map)."""
+        return u if self.mirror is None else self.mirror.extend(np.array(u, copy=True))
+
+    @property
+    def form_weight(self) -> CF:
+        """The forms' weight: r, or 2 r over the upper half (module docstring)."""
+        return self.r if self.mirror is None else 2.0 * self.r
+
+    def form_measure(self, measure: Any) -> ng.comp.DifferentialSymbol:
+        """``measure`` (a quadrature.py function) for the forms: the whole mesh, or its upper half."""
+        return measure() if self.mirror is None else measure(self.mesh.Materials(UPPER))
+
+    def free_dofs(self, space: ng.FESpace, blocks: tuple[tuple[int, int], ...] | None = None) -> ng.BitArray:
+        """``space``'s free dofs for Newton: without the lower half's under a mirror map (``blocks`` its fields)."""
+        if self.mirror is None:
+            return space.FreeDofs()
+        return self.mirror.with_blocks(blocks or self.mirror.blocks).free(space.FreeDofs())
+
+    def mirrored_inverse(self, inverse: Any) -> Any:
+        """A Newton matrix's inverse on full vectors, its updates extended to the lower half under a mirror map."""
+        return inverse if self.mirror is None else MirroredInverse(inverse, self.mirror)
