@@ -1,4 +1,5 @@
-"""The bordered Newton matrix of the triangle meshes solves as the full matrix does."""
+"""The bordered Newton matrix of the triangle meshes solves as the full matrix does, and its residual from the
+pieces (the form without multipliers, the constraint integrals) is the full form's."""
 
 from __future__ import annotations
 
@@ -39,6 +40,10 @@ def test_bordered_update_equals_the_full_matrix_update(preset, extra):
     vec = problem.solution.vec
     residual, bordered, full = vec.CreateVector(), vec.CreateVector(), vec.CreateVector()
     stepper.form.Apply(vec, residual)
+    pieces = vec.CreateVector()
+    stepper.jacobian.residual(vec, pieces)  # what Newton uses: the form without multipliers, and the two integrals
+    scale = np.max(np.abs(residual.FV().NumPy()))
+    assert np.max(np.abs(pieces.FV().NumPy() - residual.FV().NumPy())) < 1e-11 * scale
     stepper.jacobian.refresh(vec, 2.0)
     bordered.data = stepper.jacobian.inverse * residual
     plain = JacobianCache(stepper.form, problem.space.FreeDofs(), "umfpack", RefreshPolicy())

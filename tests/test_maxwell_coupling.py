@@ -259,9 +259,10 @@ def test_the_flexoelectric_stress_of_the_dc_sphere_has_no_p1_and_no_resultant():
 
 def test_the_flexoelectric_stress_averages_out_in_ac_and_needs_the_tension():
     """Linear in the field, it has no time average: at 100 kHz e11 changes nothing, bit for bit; with
-    tangential_stress = "ignore" it is not applied (its normal part alone would pull the vesicle along the axis)."""
+    tangential_stress = "ignore" it is not applied (its normal part alone would pull the vesicle along the axis).
+    Both on the whole mesh: with e11 = 0 the symmetric run would be solved on the upper half, its state symmetrized."""
     for extra in (["field.frequency=1e5"], ["field.tangential_stress=ignore"]):
-        field = ["field.model=maxwell", "field.E0=1e4", *extra]
+        field = ["field.model=maxwell", "field.E0=1e4", "mesh.symmetry=none", *extra]
         flexo, _, _, _ = _flexo_coupling([*field, "membrane.e11=1e-10"])
         plain, _, _, _ = _flexo_coupling([*field, "membrane.e11=0"])
         assert flexo.flexoelectric is None and flexo.applied is not None and plain.applied is not None

@@ -66,6 +66,17 @@ class BorderedSystem:
         self.reduced = np.r_[0 : 2 * n, 2 * n + 2 : full]  # full-vector indices of x
         self.multipliers = np.array([2 * n, 2 * n + 1])  # full-vector indices of m
         self._residual = self.state.vec.CreateVector()
+        self._rows = self.state.vec.CreateVector()
+
+    def apply(self, u: ng.BaseVector, out: ng.BaseVector) -> None:
+        """The full residual at the full state u: its x rows from the form without the multipliers (dp and gamma
+        enter as Parameters), its m rows the constraint integrals. The full form's Apply gives the same to round-off
+        at 1.2-1.4x the cost (the multipliers in every element)."""
+        values = out.FV().NumPy()
+        self.set_state(u.FV().NumPy())
+        self.form.Apply(self.state.vec, self._rows)
+        values[self.reduced] = self._rows.FV().NumPy()
+        values[self.multipliers] = self._constraints()
 
     def set_state(self, u: np.ndarray) -> None:
         """Hold the full state u: x in the reduced GridFunction, dp and gamma in the Parameters."""

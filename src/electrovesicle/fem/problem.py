@@ -23,7 +23,7 @@ from ..model.parameters import Config
 from ..model.scaling import Dimensionless, Scales
 from . import forms
 from .geometry import extract_contour
-from .interface_mesh import MIRRORED, REFINEMENTS, InterfaceMesh
+from .interface_mesh import MIRRORED, REFINEMENTS, UPPER, InterfaceMesh
 from .maxwell_coupling import MaxwellCoupling
 from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .mirror_symmetry import MirrorCoupling
@@ -158,14 +158,17 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
         measure = self.form_measure(self.constraint_rule)
         return [float(ng.Integrate(f * measure, self.mesh)) for f in integrands]
 
-    def integrate_many(self, integrands: list[ng.CoefficientFunction]) -> list[float]:
+    def integrate_many(self, integrands: list[ng.CoefficientFunction], even: bool = False) -> list[float]:
         """:meth:`integrate` of several integrands in one pass over the mesh (shared subexpressions once).
 
         ``Integrate`` takes no measure for a vector integrand; ``order=ENERGY_ORDER`` selects the same Gauss
-        rule (the functionals agree bitwise with one ``integrate`` each).
+        rule (the functionals agree bitwise with one ``integrate`` each). ``even``: the integrands are even in z
+        at the held state; under a mirror map (a symmetric state) they are then twice their upper half's integral.
         """
-        values = ng.Integrate(ng.CoefficientFunction(tuple(integrands)), self.mesh, order=ENERGY_ORDER)
-        return [float(v) for v in values]
+        region = self.mesh.Materials(UPPER) if even and self.mirror is not None else None
+        cf = ng.CoefficientFunction(tuple(integrands))
+        values = ng.Integrate(cf, self.mesh, order=ENERGY_ORDER, definedon=region)
+        return [(1.0 if region is None else 2.0) * float(v) for v in values]
 
     @property
     def target_volume(self) -> float:

@@ -62,6 +62,10 @@ class BorderedJacobian(JacobianCache):
         self.system = system
         self._free = np.array(system.freedofs, dtype=bool)
 
+    def residual(self, vec: ng.BaseVector, out: ng.BaseVector) -> None:
+        """The full residual at ``vec`` from the pieces of the bordered system (:meth:`BorderedSystem.apply`)."""
+        self.system.apply(vec, out)
+
     def refresh(self, vec: ng.BaseVector, rate: float) -> None:
         """Assemble and factor A at the full state ``vec``; form Y = A^-1 B and the Schur complement."""
         s = self.system

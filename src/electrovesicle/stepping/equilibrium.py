@@ -90,7 +90,6 @@ def _newton(
     6.5e-2 (held out: 6 iterations, 3 factorizations), and the traction loop slid the vesicle 1.1 nm per update.
     Held out, the iteration converges to the state where everything but a net axial force lambda t balances.
     """
-    form = problem.residual_form()
     shift = _axial_shift(problem, u) if hold and problem.mirror is None else None  # no shift in the symmetric space
     problem.rate.Set(rate)
     problem.history.vec.FV().NumPy()[:] = -rate * u[: problem.n_scalar]
@@ -101,7 +100,7 @@ def _newton(
     factored, projection = -1, 1.0
     with parallel_section():
         for iteration in range(1, max_iter + 1):
-            form.Apply(vec, residual)
+            jacobian.residual(vec, residual)
             try:
                 if jacobian.needs_refresh(rate, history, tol, max_iter - iteration + 1):
                     jacobian.refresh(vec, rate)

@@ -220,6 +220,10 @@ class JacobianCache:
         self.safeguarded_factorizations = 0  # PARDISO refactored with its safeguards after perturbed pivots
         self._factorization: Any = None  # kept PARDISO object: its symbolic analysis serves later refreshes
 
+    def residual(self, vec: ng.BaseVector, out: ng.BaseVector) -> None:
+        """The residual whose Jacobian this is, at ``vec``, into ``out``."""
+        self.form.Apply(vec, out)
+
     def invalidate(self) -> None:
         """Drop the kept factorization (e.g. after a failed solve); PARDISO keeps its symbolic analysis."""
         self.inverse = None

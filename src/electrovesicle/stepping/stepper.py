@@ -157,7 +157,7 @@ class BDFStepper:
         before = self.jacobian.factorizations
         with parallel_section():
             for k in range(self.newton_max_iter):
-                self.form.Apply(vec, self._residual)
+                self.jacobian.residual(vec, self._residual)
                 res = self._residual.FV().NumPy()
                 if not np.all(np.isfinite(res)):
                     stats.reason = "non-finite residual"
