@@ -98,6 +98,7 @@ def test_a_symmetric_run_follows_the_whole_mesh_run():
     config = apply_overrides(load_preset("cell-case2"), [*ADAPTIVE, "time.t_end=20"])
     half, whole = run(config), run(apply_overrides(config, WHOLE))
     assert len(half.history) == len(whole.history) > 3
+    assert (half.summary["solved_on"], whole.summary["solved_on"]) == ("upper half", "whole mesh")
     for key in ("time_s", "aspect_ratio", "bending_energy_J", "membrane_dielectric_energy_J"):
         assert half.history[-1][key] == pytest.approx(whole.history[-1][key], rel=1e-6), key
     n = half.problem.n_scalar

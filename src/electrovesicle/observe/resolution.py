@@ -17,12 +17,14 @@ COARSEST_BAND_PER_B = 0.5
 
 
 def resolution(result: Result) -> dict[str, Any]:
-    """The mesh a run ended on: kind, elements, unknowns, element size at the membrane (m), remeshes."""
+    """The mesh a run ended on: kind, elements, unknowns, element size at the membrane (m), remeshes, and whether
+    it was solved on the whole mesh or, a symmetric run, on its upper half (docs/model.md §14)."""
     problem, s = result.problem, result.stats
     return {
         "mesh_kind": result.config.mesh.kind,
         "elements": int(problem.mesh.ne),
         "unknowns": int(problem.space.ndof),
+        "solved_on": "whole mesh" if problem.mirror is None else "upper half",
         "h_interface_m": result.config.h_interface,
         "phase_field_b_m": result.config.phase_field.b,
         "remeshes": s.remeshes,
