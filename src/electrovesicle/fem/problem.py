@@ -29,7 +29,7 @@ from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .mirror_symmetry import MirrorCoupling
 from .observation import Observation
 from .potential_coupling import PotentialCoupling
-from .quadrature import ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
+from .quadrature import CONSTRAINT_ORDER, ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
 from .transfer import HeldFunctionals, NodalP2, P2Locator, held_functionals, nodal_p2, p2_locator
 
 CF = Any  # an ngsolve CoefficientFunction (or a float)
@@ -154,9 +154,12 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
         return float(ng.Integrate(integrand * self.dx, self.mesh))
 
     def integrate_constraints(self, integrands: list[ng.CoefficientFunction]) -> list[float]:
-        """Integrals (of densities times :attr:`form_weight`) as the residual's multiplier rows integrate them."""
-        measure = self.form_measure(self.constraint_rule)
-        return [float(ng.Integrate(f * measure, self.mesh)) for f in integrands]
+        """Integrals (of densities times :attr:`form_weight`) as the residual's multiplier rows integrate them, in
+        one pass over the mesh (``order`` selects the rule of ``constraint_rule``, as in :meth:`integrate_many`)."""
+        order = ENERGY_ORDER if self.constraint_rule is energy_measure else CONSTRAINT_ORDER
+        region = None if self.mirror is None else self.mesh.Materials(UPPER)
+        cf = ng.CoefficientFunction(tuple(integrands))
+        return [float(v) for v in ng.Integrate(cf, self.mesh, order=order, definedon=region)]
 
     def integrate_many(self, integrands: list[ng.CoefficientFunction], even: bool = False) -> list[float]:
         """:meth:`integrate` of several integrands in one pass over the mesh (shared subexpressions once).
