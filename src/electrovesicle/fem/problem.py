@@ -157,9 +157,7 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
         """Integrals (of densities times :attr:`form_weight`) as the residual's multiplier rows integrate them, in
         one pass over the mesh (``order`` selects the rule of ``constraint_rule``, as in :meth:`integrate_many`)."""
         order = ENERGY_ORDER if self.constraint_rule is energy_measure else CONSTRAINT_ORDER
-        region = None if self.mirror is None else self.mesh.Materials(UPPER)
-        cf = ng.CoefficientFunction(tuple(integrands))
-        return [float(v) for v in ng.Integrate(cf, self.mesh, order=order, definedon=region)]
+        return self._integrate_in_one_pass(integrands, order, upper_half=self.mirror is not None)
 
     def integrate_many(self, integrands: list[ng.CoefficientFunction], even: bool = False) -> list[float]:
         """:meth:`integrate` of several integrands in one pass over the mesh (shared subexpressions once).
@@ -168,10 +166,17 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
         rule (the functionals agree bitwise with one ``integrate`` each). ``even``: the integrands are even in z
         at the held state; under a mirror map (a symmetric state) they are then twice their upper half's integral.
         """
-        region = self.mesh.Materials(UPPER) if even and self.mirror is not None else None
-        cf = ng.CoefficientFunction(tuple(integrands))
-        values = ng.Integrate(cf, self.mesh, order=ENERGY_ORDER, definedon=region)
-        return [(1.0 if region is None else 2.0) * float(v) for v in values]
+        upper_half = even and self.mirror is not None
+        values = self._integrate_in_one_pass(integrands, ENERGY_ORDER, upper_half)
+        return [2.0 * v for v in values] if upper_half else values
+
+    def _integrate_in_one_pass(
+        self, integrands: list[ng.CoefficientFunction], order: int, upper_half: bool
+    ) -> list[float]:
+        """Integrals of ``integrands`` over the mesh, or its upper half, with the Gauss rule of ``order``."""
+        region = self.mesh.Materials(UPPER) if upper_half else None
+        values = ng.Integrate(ng.CoefficientFunction(tuple(integrands)), self.mesh, order=order, definedon=region)
+        return [float(v) for v in values]
 
     @property
     def target_volume(self) -> float:
