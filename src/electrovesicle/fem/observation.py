@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import ngsolve as ng
 import numpy as np
@@ -17,7 +17,7 @@ import numpy as np
 from ..model.scaling import Dimensionless, Scales
 from . import forms
 from .electric_terms import ElectricTerms
-from .potential import transmembrane_voltages
+from .potential import axis_points, transmembrane_voltages
 
 if TYPE_CHECKING:
     from .maxwell_coupling import MaxwellCoupling
@@ -53,6 +53,7 @@ class Observation:
     maxwell: MaxwellCoupling | None
     r: ng.CoefficientFunction
     _located: tuple[np.ndarray, np.ndarray, object] | None
+    _axis_points: Any
 
     if TYPE_CHECKING:
 
@@ -93,7 +94,9 @@ class Observation:
             return 0.0, 0.0
         self.set_solution(u)
         C, phi = self.solution.components[0], self.solution.components[4]
-        top, bottom = transmembrane_voltages(C, phi, self.mesh, self.nd.half_height)
+        if self._axis_points is None:  # this problem's mesh never changes: locate once
+            self._axis_points = axis_points(self.mesh, self.nd.half_height)
+        top, bottom = transmembrane_voltages(C, phi, self.mesh, self.nd.half_height, points=self._axis_points)
         return top * self.scales.potential, bottom * self.scales.potential
 
     def sample_potential(self, u: np.ndarray, r: np.ndarray, z: np.ndarray) -> np.ndarray:

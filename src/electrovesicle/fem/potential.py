@@ -11,7 +11,9 @@ Solver units: lengths in um, potential in V.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import ngsolve as ng
 import numpy as np
@@ -20,7 +22,10 @@ from .electric_forms import conduction_equation
 from .mesh import ELECTRODES
 from .quadrature import conduction_measure
 
-__all__ = ["Conductivities", "PotentialSolver", "transmembrane_voltages"]
+__all__ = ["AXIS_SAMPLES", "Conductivities", "PotentialSolver", "axis_points", "transmembrane_voltages"]
+
+AXIS_SAMPLES = 4001
+"""Points along the axis, over the box's height, at which the transmembrane voltages are read."""
 
 
 @dataclass(frozen=True)
@@ -40,10 +45,19 @@ class PotentialSolver:
         half_height: L / 2 in um.
         conductivities: the three conductivities (S/m).
         order: polynomial order of phi (2: the paper's quadratic elements).
+        measure: the conduction integral's dx (quadrature.py); the problem's own, so that phi solves its rows.
     """
 
-    def __init__(self, mesh: ng.Mesh, half_height: float, conductivities: Conductivities, order: int = 2) -> None:
+    def __init__(
+        self,
+        mesh: ng.Mesh,
+        half_height: float,
+        conductivities: Conductivities,
+        order: int = 2,
+        measure: Callable[[], ng.comp.DifferentialSymbol] = conduction_measure,
+    ) -> None:
         self.mesh = mesh
+        self.measure = measure
         self.half_height = half_height
         self.space = ng.H1(mesh, order=order, dirichlet=ELECTRODES)
         self.phi = ng.GridFunction(self.space)
@@ -55,7 +69,7 @@ class PotentialSolver:
         phi0 = E0 * self.half_height
         u, w = self.space.TnT()
         integrand = conduction_equation(C, ng.grad(u), ng.grad(w), *self.scaled) * ng.x
-        a = ng.BilinearForm(integrand * conduction_measure()).Assemble()
+        a = ng.BilinearForm(integrand * self.measure()).Assemble()
         self.phi.Set(-phi0 * ng.y / self.half_height, ng.BND)  # +phi0 at z = -L/2, -phi0 at z = +L/2
         rhs = self.phi.vec.CreateVector()
         rhs.data = -a.mat * self.phi.vec
@@ -63,19 +77,31 @@ class PotentialSolver:
         return self.phi
 
 
+def axis_points(mesh: ng.Mesh, half_height: float, samples: int = AXIS_SAMPLES) -> Any:
+    """The located points of :func:`transmembrane_voltages`' axis samples on ``mesh`` (reusable on that mesh)."""
+    z = np.linspace(-half_height, half_height, samples)
+    return mesh(np.zeros_like(z), z)
+
+
 def transmembrane_voltages(
-    C: ng.CoefficientFunction, phi: ng.CoefficientFunction, mesh: ng.Mesh, half_height: float, samples: int = 4001
+    C: ng.CoefficientFunction,
+    phi: ng.CoefficientFunction,
+    mesh: ng.Mesh,
+    half_height: float,
+    samples: int = AXIS_SAMPLES,
+    points: Any = None,
 ) -> tuple[float, float]:
     """phi inside minus phi outside at the top and bottom poles, read along the axis (V).
 
     Each pole's voltage is phi at the point where C = -0.99 (inner edge of the diffuse membrane)
     minus phi where C = +0.99 (outer edge), both located by linear interpolation on the axis.
+    ``points`` may pass the :func:`axis_points` of the same mesh, half height and samples (locating them costs
+    most of the call).
 
     Returns:
         (top, bottom) transmembrane voltages in V.
     """
-    z = np.linspace(-half_height, half_height, samples)
-    pts = mesh(np.zeros_like(z), z)
+    pts = axis_points(mesh, half_height, samples) if points is None else points
     c = C(pts).ravel()
     p = phi(pts).ravel()
     inside = np.nonzero(c < 0.0)[0]

@@ -9,6 +9,7 @@ after each accepted step). In ``field.model = "maxwell"`` phi is not an unknown:
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import ngsolve as ng
@@ -36,6 +37,7 @@ class PotentialCoupling:
     staggered: bool
     frozen_phi: ng.GridFunction | None
     flexoelectric: bool
+    conduction_rule: Callable[[], ng.comp.DifferentialSymbol]
 
     if TYPE_CHECKING:
 
@@ -51,8 +53,9 @@ class PotentialCoupling:
         self.electric = ElectricTerms(self.nd) if self.field_on else None
         if self.field_on:
             media = config.media
+            conductivities = Conductivities(media.sigma_i, config.membrane.sigma_m, media.sigma_o)
             self.potential = PotentialSolver(
-                self.mesh, self.nd.half_height, Conductivities(media.sigma_i, config.membrane.sigma_m, media.sigma_o)
+                self.mesh, self.nd.half_height, conductivities, measure=self.conduction_rule
             )
             spaces.append(self.potential.space)
         self.staggered = self.field_on and config.field.coupling == "staggered"

@@ -11,7 +11,7 @@ BDF coefficient ``rate`` (a Parameter) and the history GridFunction before each 
 
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cached_property, partial
 from typing import Any
 
 import ngsolve as ng
@@ -29,7 +29,14 @@ from .mesh import ELECTRODES_AND_WALL, BoxMesh
 from .mirror_symmetry import MirrorCoupling
 from .observation import Observation
 from .potential_coupling import PotentialCoupling
-from .quadrature import CONSTRAINT_ORDER, ENERGY_ORDER, conduction_measure, constraint_measure, energy_measure
+from .quadrature import (
+    CONSTRAINT_ORDER,
+    ENERGY_ORDER,
+    conduction_measure,
+    constraint_measure,
+    energy_measure,
+    resolves_profile,
+)
 from .transfer import HeldFunctionals, NodalP2, P2Locator, held_functionals, nodal_p2, p2_locator
 
 CF = Any  # an ngsolve CoefficientFunction (or a float)
@@ -108,6 +115,8 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
         self.scalar_space = ng.H1(self.mesh, order=2, dirichlet=ELECTRODES_AND_WALL)
         multiplier = ng.NumberSpace(self.mesh)
         components = [self.scalar_space, self.scalar_space, multiplier, multiplier]
+        fine = isinstance(self.layout, InterfaceMesh) and resolves_profile(self.layout.h_interface, self.nd.b)
+        self.conduction_rule = partial(conduction_measure, fine=fine)  # quadrature.py: the profile on triangles
         components += self._field_spaces()  # phi (and S) after (C, P, dp, gamma): they keep their offsets
         self.space = ng.FESpace(components)
         self.solution = ng.GridFunction(self.space)
@@ -131,6 +140,7 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
         self.n_vertices = self.mesh.nv
         self.mirror = self._mirror_symmetry()
         self._located: tuple[np.ndarray, np.ndarray, object] | None = None  # last located points (see sample)
+        self._axis_points: object = None  # the located axis of transmembrane_voltages
         # the Newton matrix keeps the multipliers out of the element assembly on the triangle meshes, where that
         # assembly costs most (fem/bordered.py); the box meshes keep the full matrix, and their results to the bit
         self.bordered = isinstance(self.layout, InterfaceMesh)
@@ -373,7 +383,7 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
             if S is not None:
                 a += self.electric.projection_row(S, ng.grad(C), grad_phi, field_test[1]) * r * dx
             if self.frozen_phi is None:
-                a += self.electric.phi_row(C, grad_phi, ng.grad(w)) * r * self.form_measure(conduction_measure)
+                a += self.electric.phi_row(C, grad_phi, ng.grad(w)) * r * self.form_measure(self.conduction_rule)
             else:  # staggered: the phi unknown just holds the frozen potential
                 a += (phi - self.frozen_phi) * w * r * dx
         if self.maxwell is not None:  # the Maxwell traction, docs/model.md §12.4

@@ -10,8 +10,9 @@ On the adaptive mesh's triangles the same orders are total degrees: a P2 field's
 (tests/test_triangles.py checks the residual against the energy's finite differences on triangles). Both element
 types get their rule explicitly: a type missing from ``intrules`` silently falls back to NGSolve's default order.
 The conduction coefficient (eq 36) contains C^10 and is not polynomial-exact at any practical order; it gets
-``CONDUCTION_ORDER``. The matched layer's tangential sheets (docs/model.md eq M6) are smooth across an element at
-h <= b/2 and get ``SHEET_ORDER``.
+``CONDUCTION_ORDER``, or ``CONDUCTION_ORDER_FINE`` on triangles that resolve the profile (h <= b / 4). The
+matched layer's tangential sheets (docs/model.md eq M6) are smooth across an element at h <= b/2 and get
+``SHEET_ORDER``.
 """
 
 from __future__ import annotations
@@ -20,17 +21,26 @@ import ngsolve as ng
 
 __all__ = [
     "CONDUCTION_ORDER",
+    "CONDUCTION_ORDER_FINE",
     "CONSTRAINT_ORDER",
     "ENERGY_ORDER",
     "SHEET_ORDER",
     "conduction_measure",
     "constraint_measure",
     "energy_measure",
+    "resolves_profile",
     "sheet_measure",
 ]
 
 ENERGY_ORDER = 9
 CONDUCTION_ORDER = 14
+"""On the paper's Q2 mesh (h = 1.5 b) order 14 puts the initial Case II F_dm, F_de and TMV within 1.1e-7 of
+order 20's; order 10 moves them by up to 9.9e-5 (docs/performance.md 0.22)."""
+CONDUCTION_ORDER_FINE = 10
+"""On triangles of h <= b / FINE_ELEMENTS_PER_B (36 points against 64): the same three numbers within 4.7e-8 of
+order 20's at h = b/4 and 5e-11 of order 14's at b/6; at b/2 they would move by 3.2e-6, and the mirror-image
+triangles' rules (not symmetric) would differ by 2.7e-5 in a Newton update (docs/performance.md 0.22)."""
+FINE_ELEMENTS_PER_B = 4
 CONSTRAINT_ORDER = 5
 """The multiplier rows (eq 28): the volume density (1 - C)/2 and its rate times r are of degree 3 per
 direction, the area density |grad C|^2 times r of degree 5, so 3 x 3 points integrate them exactly."""
@@ -39,8 +49,11 @@ SHEET_ORDER = 6
 0.25 um, h = b/2) to the same four digits; order 6 assembles the AC form 1.6x faster than 14."""
 
 
-def _measure(order: int, region: ng.comp.Region | None = None) -> ng.comp.DifferentialSymbol:
-    rules = {et: ng.IntegrationRule(et, order) for et in (ng.ET.QUAD, ng.ET.TRIG)}
+def _measure(
+    order: int, region: ng.comp.Region | None = None, trig_order: int | None = None
+) -> ng.comp.DifferentialSymbol:
+    rules = {ng.ET.QUAD: ng.IntegrationRule(ng.ET.QUAD, order)}
+    rules[ng.ET.TRIG] = ng.IntegrationRule(ng.ET.TRIG, order if trig_order is None else trig_order)
     return ng.dx(intrules=rules) if region is None else ng.dx(definedon=region, intrules=rules)
 
 
@@ -54,9 +67,18 @@ def constraint_measure(region: ng.comp.Region | None = None) -> ng.comp.Differen
     return _measure(CONSTRAINT_ORDER, region)
 
 
-def conduction_measure(region: ng.comp.Region | None = None) -> ng.comp.DifferentialSymbol:
-    """dx with the rule of order CONDUCTION_ORDER."""
-    return _measure(CONDUCTION_ORDER, region)
+def conduction_measure(region: ng.comp.Region | None = None, fine: bool = False) -> ng.comp.DifferentialSymbol:
+    """dx with the rule of order CONDUCTION_ORDER; ``fine``: CONDUCTION_ORDER_FINE on triangles.
+
+    Pass ``fine`` only for a triangle mesh that :func:`resolves_profile`.
+    """
+    return _measure(CONDUCTION_ORDER, region, CONDUCTION_ORDER_FINE if fine else None)
+
+
+def resolves_profile(h: float, b: float) -> bool:
+    """Whether elements of size h (in the band) resolve the tanh profile of width b (same unit) for the
+    fine conduction rule: h <= b / FINE_ELEMENTS_PER_B."""
+    return h <= b / FINE_ELEMENTS_PER_B * (1.0 + 1e-12)
 
 
 def sheet_measure() -> ng.comp.DifferentialSymbol:

@@ -18,6 +18,8 @@ EV = 1.602176634e-19
 NEAR_SPHERE_REDUCED_VOLUME = 0.99
 """The Ou-Yang residual is reported when the contour's reduced volume is at least this."""
 SAMPLES_PER_ELEMENT = 3
+MIRROR_ROWS_TOL = 1e-9
+"""Relative to the grid's height: how far apart a row's z and its mirror image's -z may be for copying."""
 
 
 @dataclass(frozen=True)
@@ -34,11 +36,21 @@ class Snapshot:
 
 
 def sample_grid(problem: PhaseFieldProblem, u: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """C on a regular grid (solver units) of ``SAMPLES_PER_ELEMENT`` points per element edge."""
+    """C on a regular grid (solver units) of ``SAMPLES_PER_ELEMENT`` points per element edge.
+
+    Under a mirror map (fem/mirror_symmetry.py) C is even in z: when the grid's rows are mirror images of each
+    other (to 1e-9 of its height), only the upper rows are sampled and the lower ones copied from their images.
+    """
     r, z = problem.layout.sample_axes(SAMPLES_PER_ELEMENT)
-    rr, zz = np.meshgrid(r, z)
+    first = 0
+    if problem.mirror is not None and np.max(np.abs(z + z[::-1])) <= MIRROR_ROWS_TOL * (z[-1] - z[0]):
+        first = len(z) // 2  # rows first.. are the upper half (the middle one at z = 0 for an odd count)
+    rr, zz = np.meshgrid(r, z[first:])
     C, _ = problem.sample(u, rr.ravel(), zz.ravel(), gradient=False, keep_points=True)
-    return r, z, C.reshape(rr.shape)
+    C = C.reshape(rr.shape)
+    if first:
+        C = np.vstack([C[len(z) - 2 * first :][::-1], C])
+    return r, z, C
 
 
 def observe(problem: PhaseFieldProblem, u: np.ndarray) -> Snapshot:
