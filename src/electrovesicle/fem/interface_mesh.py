@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from netgen.geom2d import SplineGeometry
-from netgen.meshing import Element1D, Element2D, MeshingParameters, MeshPoint, Pnt
+from netgen.meshing import Element1D, MeshingParameters
 from netgen.meshing import Mesh as NetgenMesh
 from ngsolve import Mesh
 from scipy.spatial import cKDTree
@@ -200,28 +200,33 @@ def _upper_half_and_its_mirror_image(cut: NetgenMesh) -> NetgenMesh:
     axis) map onto themselves. Images of triangles and segments list their vertices in reverse, so every triangle
     keeps the counterclockwise orientation.
     """
-    xy = np.array([point.p[:2] for point in cut.Points()])
-    upper = [[v.nr - 1 for v in element.vertices] for element in cut.Elements2D() if element.index == 1]
-    used = np.unique(np.array(upper).ravel())
+    xy = np.asarray(cut.Coordinates())[:, :2]
+    triangles = cut.Elements2D().NumPy()
+    upper = triangles["nodes"][triangles["index"] == 1] - 1  # the upper half's triangles, 0-based vertices
+    used = np.unique(upper)
     on_plane = np.abs(xy[:, 1]) <= 1e-12 * max(1.0, float(np.max(np.abs(xy[:, 1]))))
+    off_plane = used[~on_plane[used]]
+    ids = np.full(len(xy), -1)  # the new mesh's 0-based number of a cut vertex ...
+    ids[used] = np.arange(len(used))
+    image = ids.copy()  # ... and of its mirror image (itself on the plane)
+    image[off_plane] = len(used) + np.arange(len(off_plane))
+    points = np.zeros((len(used) + len(off_plane), 3))
+    points[: len(used), 0] = xy[used, 0]
+    points[: len(used), 1] = np.where(on_plane[used], 0.0, xy[used, 1])
+    points[len(used) :, 0] = xy[off_plane, 0]
+    points[len(used) :, 1] = -xy[off_plane, 1]
     mesh = NetgenMesh(dim=2)
-    ids, image = {}, {}
-    for i in used:
-        r, z = float(xy[i, 0]), 0.0 if on_plane[i] else float(xy[i, 1])
-        ids[i] = mesh.Add(MeshPoint(Pnt(r, z, 0.0)))
-    for i in used:
-        image[i] = ids[i] if on_plane[i] else mesh.Add(MeshPoint(Pnt(float(xy[i, 0]), -float(xy[i, 1]), 0.0)))
+    mesh.AddPoints(points)
     halves = mesh.AddRegion(UPPER, dim=2), mesh.AddRegion(LOWER, dim=2)
+    for half, vertices in zip(halves, (ids[upper], image[upper[:, ::-1]]), strict=True):
+        mesh.AddElements(dim=2, index=half, data=np.ascontiguousarray(vertices, dtype=np.int32), base=0)
     regions = {name: mesh.AddRegion(name, dim=1) for name in ("bottom", "right", "top", "left")}
-    for vertices in upper:
-        mesh.Add(Element2D(halves[0], [ids[i] for i in vertices]))
-        mesh.Add(Element2D(halves[1], [image[i] for i in reversed(vertices)]))
     mirror_of = {"top": "bottom", "right": "right", "left": "left"}
     for segment in cut.Elements1D():
         name = cut.GetBCName(segment.index - 1)
         vertices = [v.nr - 1 for v in segment.vertices]
         if name not in mirror_of or any(xy[i, 1] < 0.0 and not on_plane[i] for i in vertices):
             continue  # the cut itself, and the lower half's own boundary
-        mesh.Add(Element1D([ids[i] for i in vertices], index=regions[name]))
-        mesh.Add(Element1D([image[i] for i in reversed(vertices)], index=regions[mirror_of[name]]))
+        mesh.Add(Element1D([int(ids[i]) + 1 for i in vertices], index=regions[name]))
+        mesh.Add(Element1D([int(image[i]) + 1 for i in reversed(vertices)], index=regions[mirror_of[name]]))
     return mesh
