@@ -62,6 +62,18 @@ def test_the_mirrored_mesh_is_its_own_mirror_image_with_the_whole_box_meshs_size
     assert centred.mesh.ne == pytest.approx(_whole_box(centred).mesh.ne, rel=0.05)
 
 
+def test_each_triangle_is_followed_by_its_mirror_image():
+    """The numbering every version since 0.20 builds: checkpoints and state files rebuild the mesh from its contour and
+    copy their dof vectors, and the P2 edge dofs follow the triangles' order."""
+    ngmesh = PhaseFieldProblem(_config()).mesh.ngmesh
+    points = np.array([p.p[:2] for p in ngmesh.Points()])
+    triangles = ngmesh.Elements2D().NumPy()
+    nodes, regions = triangles["nodes"] - 1, triangles["index"]
+    assert np.array_equal(regions, np.tile([1, 2], len(regions) // 2))
+    upper, lower = points[nodes[0::2]], points[nodes[1::2]]
+    assert np.array_equal(lower[:, ::-1] * [1.0, -1.0], upper)  # reversed: counterclockwise again
+
+
 def test_a_vesicle_on_the_mid_plane_stays_there_in_a_field():
     """With e11 = 0 the model is symmetric under z -> -z; on the mirrored mesh so is the discrete problem, and the
     centroid of a vesicle started on the mid-plane stays there to round-off. On netgen's whole-box mesh the

@@ -218,8 +218,13 @@ def _upper_half_and_its_mirror_image(cut: NetgenMesh) -> NetgenMesh:
     mesh = NetgenMesh(dim=2)
     mesh.AddPoints(points)
     halves = mesh.AddRegion(UPPER, dim=2), mesh.AddRegion(LOWER, dim=2)
-    for half, vertices in zip(halves, (ids[upper], image[upper[:, ::-1]]), strict=True):
-        mesh.AddElements(dim=2, index=half, data=np.ascontiguousarray(vertices, dtype=np.int32), base=0)
+    # each triangle followed by its image, as earlier versions numbered them: the P2 edge dofs follow this order, and
+    # checkpoints and state files rebuild the mesh and copy their dofs
+    pairs = np.stack([ids[upper], image[upper[:, ::-1]]], axis=1).reshape(-1, 3)
+    mesh.AddElements(dim=2, index=halves[0], data=np.ascontiguousarray(pairs, dtype=np.int32), base=0)
+    elements = mesh.Elements2D()
+    for k in range(1, len(pairs), 2):
+        elements[k].index = halves[1]
     regions = {name: mesh.AddRegion(name, dim=1) for name in ("bottom", "right", "top", "left")}
     mirror_of = {"top": "bottom", "right": "right", "left": "left"}
     for segment in cut.Elements1D():
