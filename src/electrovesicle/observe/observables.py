@@ -39,7 +39,8 @@ def sample_grid(problem: PhaseFieldProblem, u: np.ndarray) -> tuple[np.ndarray, 
     """C on a regular grid (solver units) of ``SAMPLES_PER_ELEMENT`` points per element edge.
 
     Under a mirror map (fem/mirror_symmetry.py) C is even in z: when the grid's rows are mirror images of each
-    other (to 1e-9 of its height), only the upper rows are sampled and the lower ones copied from their images.
+    other (to 1e-9 of its height), only the upper rows are sampled, and the lower rows are their images, heights
+    and values.
     """
     r, z = problem.layout.sample_axes(SAMPLES_PER_ELEMENT)
     first = 0
@@ -48,8 +49,10 @@ def sample_grid(problem: PhaseFieldProblem, u: np.ndarray) -> tuple[np.ndarray, 
     rr, zz = np.meshgrid(r, z[first:])
     C, _ = problem.sample(u, rr.ravel(), zz.ravel(), gradient=False, keep_points=True)
     C = C.reshape(rr.shape)
-    if first:
-        C = np.vstack([C[len(z) - 2 * first :][::-1], C])
+    if first:  # the lower rows' values and heights are the upper rows' images exactly
+        lower = slice(len(z) - 2 * first, None)
+        z = np.r_[-z[first:][lower][::-1], z[first:]]
+        C = np.vstack([C[lower][::-1], C])
     return r, z, C
 
 
