@@ -11,6 +11,7 @@ from test_adaptive_mesh import ADAPTIVE
 from electrovesicle import run
 from electrovesicle.fem.problem import PhaseFieldProblem
 from electrovesicle.model.config_io import apply_overrides, load_preset
+from electrovesicle.observe.observables import sample_grid
 from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
 WHOLE = ["mesh.symmetry=none"]
@@ -140,3 +141,16 @@ def test_the_maxwell_models_flexoelectric_runs_are_solved_on_the_whole_mesh():
     extra = ["field.model=maxwell", "membrane.e11=1e-10"]
     assert PhaseFieldProblem(apply_overrides(load_preset("cell-case2"), [*ADAPTIVE, *extra])).mirror is None
     assert PhaseFieldProblem(apply_overrides(load_preset("cell-case2"), [*ADAPTIVE, extra[0]])).mirror is not None
+
+
+def test_the_observation_grid_of_a_symmetric_state_samples_only_its_upper_rows():
+    """The grid under a mirror map is the whole mesh's (its rows within 1e-12 of their heights there, now exactly
+    symmetric), C on it the same to round-off, and only the rows at z >= 0 were located and evaluated."""
+    half, whole = _pair("cell-case1")
+    u = _symmetric_state(half, whole)
+    (r, z, C), (r_whole, z_whole, C_whole) = sample_grid(half, u), sample_grid(whole, u)
+    assert np.array_equal(r, r_whole) and np.array_equal(z, -z[::-1])
+    assert np.max(np.abs(z - z_whole)) <= 1e-12 * (z[-1] - z[0])
+    assert np.max(np.abs(C - C_whole)) < 1e-12
+    assert half._located is not None and len(half._located[1]) == len(r) * ((len(z) + 1) // 2)
+    assert np.min(half._located[1]) >= 0.0
