@@ -86,3 +86,9 @@ def assert_gradient_matches_energy(problem, u, energy, C0, v, eps=1e-5, rel=1e-6
     gradient = float(np.dot(residual.FV().NumPy()[:n], v))
     fd = (energy(C0 + eps * v) - energy(C0 - eps * v)) / (2 * eps)
     assert gradient == pytest.approx(fd, rel=rel)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The checks marked ``long`` first (stable otherwise): with pytest-xdist a long check that started last would
+    leave the other worker idle."""
+    items.sort(key=lambda item: item.get_closest_marker("long") is None)

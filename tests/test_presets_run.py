@@ -44,6 +44,7 @@ def test_vesicle_preset_runs_with_its_defaults():
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_case3_preset_runs_with_its_defaults():
     """Failed with 0.7's dt0 = 40 s, dt_min = 0.1 s ('failed: step below dt_min'); the automatic first step
     starts it (2026-12-15, paper mesh: first step 1.0 ms, 23 steps to t = 1 s). On the resolved default mesh the

@@ -126,6 +126,7 @@ def test_fast_scheme_follows_the_reference_over_a_transient(tiny_config):
 
 
 @pytest.mark.slow
+@pytest.mark.long
 def test_fast_and_reference_reach_the_same_equilibrium():
     """Coarse Case I to equilibrium: F_bm, A, V, aspect ratio, same shape class.
 

@@ -41,6 +41,7 @@ CONDUCTION_ORDER_FINE = 10
 order 20's at h = b/4 and 5e-11 of order 14's at b/6; at b/2 they would move by 3.2e-6, and the mirror-image
 triangles' rules (not symmetric) would differ by 2.7e-5 in a Newton update (docs/performance.md 0.22)."""
 FINE_ELEMENTS_PER_B = 4
+"""Elements per b in the band from which the triangles take ``CONDUCTION_ORDER_FINE`` (the default mesh has 6)."""
 CONSTRAINT_ORDER = 5
 """The multiplier rows (eq 28): the volume density (1 - C)/2 and its rate times r are of degree 3 per
 direction, the area density |grad C|^2 times r of degree 5, so 3 x 3 points integrate them exactly."""
