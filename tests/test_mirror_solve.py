@@ -144,8 +144,8 @@ def test_the_maxwell_models_flexoelectric_runs_are_solved_on_the_whole_mesh():
 
 
 def test_the_observation_grid_of_a_symmetric_state_samples_only_its_upper_rows():
-    """The grid under a mirror map is the whole mesh's (its rows within 1e-12 of their heights there, now exactly
-    symmetric), C on it the same to round-off, and only the rows at z >= 0 were located and evaluated."""
+    """The grid under a mirror map is exactly symmetric and the whole mesh's to 1e-12 of its height, C on it the
+    same to round-off, and only the rows at z >= 0 were located and evaluated."""
     half, whole = _pair("cell-case1")
     u = _symmetric_state(half, whole)
     (r, z, C), (r_whole, z_whole, C_whole) = sample_grid(half, u), sample_grid(whole, u)
