@@ -140,7 +140,7 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
         self.n_vertices = self.mesh.nv
         self.mirror = self._mirror_symmetry()
         self._located: tuple[np.ndarray, np.ndarray, object] | None = None  # last located points (see sample)
-        self._axis_points: object = None  # the located axis of transmembrane_voltages
+        self._axis_points: Any = None  # the located axis of transmembrane_voltages
         # the Newton matrix keeps the multipliers out of the element assembly on the triangle meshes, where that
         # assembly costs most (fem/bordered.py); the box meshes keep the full matrix, and their results to the bit
         self.bordered = isinstance(self.layout, InterfaceMesh)
