@@ -22,6 +22,8 @@ COARSE_ADAPTIVE = ["phase_field.b=1e-6", "mesh.h_interface=5e-7", "mesh.symmetry
         ("cell-case1", []),
         ("cell-case1", ["constraints.volume=fixed"]),
         ("cell-case1", ["constraints.volume=free", "constraints.area=free"]),
+        ("cell-case1", ["constraints.area_functional=symmetric", "constraints.volume_functional=localized"]),
+        ("cell-case2", []),
         ("cell-case3", []),
         ("cell-case2", ["field.model=maxwell"]),
     ],

@@ -6,7 +6,8 @@ mesh against 0.1 s without them (docs/performance.md 0.9). So the Jacobian is bu
 
     J = [[A, B], [R^T, D]],   A = dr_x/dx,  B = dr_x/dm,  R^T = dr_m/dx,  D = dr_m/dm,
 
-with A the linearization of the flow rows on a space without multipliers (dp, gamma enter as Parameters), B
+with A the linearization of the flow rows on a space without multipliers (dp, gamma enter as Parameters; the
+rows' linear parts come as assembled matrices, :mod:`~electrovesicle.fem.linear_rows`), B
 the flow rows' derivatives in dp and gamma (:func:`~electrovesicle.fem.forms.multiplier_columns`, eq 33), R^T the
 gradients of the constraint integrals (NGSolve's ``Variation`` of the same densities the residual uses) and D
 from the constraint integrals' differences (affine in dp and gamma as well). The residual itself is still the
@@ -21,6 +22,7 @@ import ngsolve as ng
 import numpy as np
 
 from . import forms
+from .linear_rows import LinearRows
 from .quadrature import energy_measure
 
 if TYPE_CHECKING:
@@ -47,11 +49,12 @@ class BorderedSystem:
         self.dp, self.gam = ng.Parameter(0.0), ng.Parameter(0.0)
         trial, test = self.space.TrialFunction(), self.space.TestFunction()
         self.form = ng.BilinearForm(self.space)
-        p.add_flow_rows(self.form, tuple(trial), tuple(test), self.dp, self.gam)
+        p.add_flow_rows(self.form, tuple(trial), tuple(test), self.dp, self.gam, linear=False)
+        r, dx, dx_constraint = p.form_weight, p.form_measure(energy_measure), p.form_measure(p.constraint_rule)
+        self.linear_rows = LinearRows(p.scalar_space, r, dx, p.nd.b, p.symmetric_area)
         C, v = self.state.components[0], test[0]
         self.column_forms = []
         area_C = C if p.symmetric_area else None
-        r, dx, dx_constraint = p.form_weight, p.form_measure(energy_measure), p.form_measure(p.constraint_rule)
         for column in forms.multiplier_columns(ng.grad(C), v, ng.grad(v), p.nd.b, p.volume_slope(C), area_C):
             form = ng.LinearForm(self.space)
             form += column * r * dx
@@ -70,13 +73,29 @@ class BorderedSystem:
 
     def apply(self, u: ng.BaseVector, out: ng.BaseVector) -> None:
         """The full residual at the full state u: its x rows from the form without the multipliers (dp and gamma
-        enter as Parameters), its m rows the constraint integrals. The full form's Apply gives the same to round-off
-        at 1.2-1.4x the cost (the multipliers in every element)."""
+        enter as Parameters) plus its linear rows, its m rows the constraint integrals. The full form's Apply gives
+        the same to round-off at 1.2-1.4x the cost (the multipliers in every element), 1.6-1.9x with the linear
+        rows in the element loop (docs/performance.md 0.23)."""
         values = out.FV().NumPy()
         self.set_state(u.FV().NumPy())
         self.form.Apply(self.state.vec, self._rows)
+        self._add_linear_rows(self._rows)
         values[self.reduced] = self._rows.FV().NumPy()
         values[self.multipliers] = self._constraints()
+
+    def _add_linear_rows(self, rows: ng.BaseVector) -> None:
+        """rows += the linear rows (fem/linear_rows.py) at the held state."""
+        p = self.problem
+        x = self.state.vec.FV().NumPy()
+        history = p.history.vec.FV().NumPy()
+        self.linear_rows.add_to_residual(rows.FV().NumPy(), x, p.rate.Get(), history, self.gam.Get())
+
+    def linearize(self, x: ng.BaseVector) -> ng.BaseMatrix:
+        """A = dr_x/dx at the reduced state x (dp and gamma as held): the form's linearization plus the linear
+        rows' derivatives (fem/linear_rows.py)."""
+        self.form.AssembleLinearization(x)
+        self.linear_rows.add_to_jacobian(self.form.mat, self.problem.rate.Get(), self.gam.Get())
+        return self.form.mat
 
     def set_state(self, u: np.ndarray) -> None:
         """Hold the full state u: x in the reduced GridFunction, dp and gamma in the Parameters."""

@@ -23,6 +23,9 @@ __all__ = [
     "multiplier_columns",
     "p_equation",
     "phase_equation",
+    "phase_reaction",
+    "tension_coefficient",
+    "tension_flux",
     "volume_density",
     "volume_slope",
 ]
@@ -132,16 +135,42 @@ def phase_equation(
     volume density, ``slope`` = :func:`volume_slope` replaces -1/2; with ``symmetric_area`` gamma multiplies the
     variation of :func:`symmetric_area_density` (half of F_2, and :func:`symmetric_area_reaction` in F_1).
     """
+    reaction = phase_reaction(C, P, osmotic_pressure, surface_tension, b, c0, slope, symmetric_area)
+    flux = tension_flux(grad_C, surface_tension, b, symmetric_area)
+    return dC_dt * v - grad_P * grad_v + reaction * v + flux * grad_v
+
+
+def phase_reaction(
+    C: CF,
+    P: CF,
+    osmotic_pressure: CF,
+    surface_tension: CF,
+    b: float,
+    c0: float,
+    slope: CF | None = None,
+    symmetric_area: bool = False,
+) -> CF:
+    """F_1 of eq (33), the factor of v in :func:`phase_equation`: (P / b^2)(1 - 3C^2 + sqrt2 c0 b C) - dp / 2
+    (``slope`` * dp with the localized volume density; plus gamma times :func:`symmetric_area_reaction` with
+    ``symmetric_area``)."""
     if slope is None:
         reaction = bending_reaction(C, P, b, c0) - 0.5 * osmotic_pressure
     else:
         reaction = bending_reaction(C, P, b, c0) + slope * osmotic_pressure
     if symmetric_area:
         reaction = reaction + surface_tension * symmetric_area_reaction(C, b)
-        flux = 3.0 * SQRT2 / 4.0 * b * surface_tension * grad_C
-    else:
-        flux = 3.0 * SQRT2 / 2.0 * b * surface_tension * grad_C
-    return dC_dt * v - grad_P * grad_v + reaction * v + flux * grad_v
+    return reaction
+
+
+def tension_coefficient(b: float, symmetric_area: bool = False) -> float:
+    """t_b of F_2 = t_b gamma grad C (eq 33): (3 sqrt2 / 2) b, half of it with ``symmetric_area`` (whose
+    double-well half is in :func:`phase_reaction`)."""
+    return 3.0 * SQRT2 / 4.0 * b if symmetric_area else 3.0 * SQRT2 / 2.0 * b
+
+
+def tension_flux(grad_C: CF, surface_tension: CF, b: float, symmetric_area: bool = False) -> CF:
+    """F_2 of eq (33), the factor of grad v in :func:`phase_equation`: :func:`tension_coefficient` gamma grad C."""
+    return tension_coefficient(b, symmetric_area) * surface_tension * grad_C
 
 
 def multiplier_columns(

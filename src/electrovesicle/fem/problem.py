@@ -362,19 +362,30 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
         a += area_row * mu * r * dx
         return a
 
-    def add_flow_rows(self, a: ng.BilinearForm, trial: tuple, test: tuple, dp: CF, gam: CF) -> None:
-        """The C, P (and phi, S) rows of the residual (eqs 30-36, 45): trial/test (C, P[, phi[, S]])."""
+    def add_flow_rows(
+        self, a: ng.BilinearForm, trial: tuple, test: tuple, dp: CF, gam: CF, linear: bool = True
+    ) -> None:
+        """The C, P (and phi, S) rows of the residual (eqs 30-36, 45): trial/test (C, P[, phi[, S]]).
+
+        ``linear=False`` leaves out the C and P rows' parts that are linear in (C, P) at fixed dC/dt coefficients
+        and gamma (dC/dt v, gamma's flux and :func:`~electrovesicle.fem.forms.linear_rows`), which the caller
+        adds as assembled matrices (fem/bordered.py).
+        """
         nd = self.nd
         C, P, *field = trial
         v, q, *field_test = test
-        dC_dt = self.rate * C + self.history
         r, dx = self.form_weight, self.form_measure(energy_measure)
         slope = self.volume_slope(C)
-        flow = forms.phase_equation(
-            dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0, slope, self.symmetric_area
-        )
-        a += flow * r * dx
-        a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
+        if linear:
+            dC_dt = self.rate * C + self.history
+            flow = forms.phase_equation(
+                dC_dt, C, P, ng.grad(C), ng.grad(P), v, ng.grad(v), dp, gam, nd.b, nd.c0, slope, self.symmetric_area
+            )
+            a += flow * r * dx
+            a += forms.p_equation(C, P, ng.grad(C), q, ng.grad(q), 1.0, nd.b, nd.c0) * r * dx
+        else:
+            reaction = forms.phase_reaction(C, P, dp, gam, nd.b, nd.c0, slope, self.symmetric_area)
+            a += (reaction * v - forms.gamma3(C, 1.0, nd.b, nd.c0) * q) * r * dx
         if self.electric is not None:
             phi, w = field[0], field_test[0]
             grad_phi = ng.grad(phi) if self.frozen_phi is None else ng.grad(self.frozen_phi)

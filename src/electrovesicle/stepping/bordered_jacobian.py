@@ -66,6 +66,10 @@ class BorderedJacobian(JacobianCache):
         """The full residual at ``vec`` from the pieces of the bordered system (:meth:`BorderedSystem.apply`)."""
         self.system.apply(vec, out)
 
+    def linearize(self, vec: ng.BaseVector) -> ng.BaseMatrix:
+        """A at the reduced state ``vec`` (:meth:`BorderedSystem.linearize`)."""
+        return self.system.linearize(vec)
+
     def refresh(self, vec: ng.BaseVector, rate: float) -> None:
         """Assemble and factor A at the full state ``vec``; form Y = A^-1 B and the Schur complement."""
         s = self.system

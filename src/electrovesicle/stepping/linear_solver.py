@@ -224,6 +224,12 @@ class JacobianCache:
         """The residual whose Jacobian this is, at ``vec``, into ``out``."""
         self.form.Apply(vec, out)
 
+    def linearize(self, vec: ng.BaseVector) -> ng.BaseMatrix:
+        """The Jacobian at ``vec``, assembled into the matrix that stays the same object from refresh to refresh
+        (a kept PARDISO factorization refactors it in place)."""
+        self.form.AssembleLinearization(vec)
+        return self.form.mat
+
     def invalidate(self) -> None:
         """Drop the kept factorization (e.g. after a failed solve); PARDISO keeps its symbolic analysis."""
         self.inverse = None
@@ -288,18 +294,18 @@ class JacobianCache:
             NgException: UMFPACK could not factor the matrix.
         """
         self.inverse = None
-        self.form.AssembleLinearization(vec)
+        matrix = self.linearize(vec)
         if self.solver != "pardiso":
-            inverse = self.form.mat.Inverse(self.freedofs, inverse=self.solver)
+            inverse = matrix.Inverse(self.freedofs, inverse=self.solver)
         else:
             if self._factorization is not None:
                 self._factorization.Update()
             else:
-                self._factorization = self.form.mat.Inverse(self.freedofs, inverse=PARDISO_TYPE)
+                self._factorization = matrix.Inverse(self.freedofs, inverse=PARDISO_TYPE)
             inverse = self._factorization
             if inverse.perturbed_pivots:
                 log.debug("PARDISO perturbed %d pivots; refactoring with safeguards", inverse.perturbed_pivots)
-                inverse = self.form.mat.Inverse(self.freedofs, inverse=PARDISO_SAFE_TYPE)
+                inverse = matrix.Inverse(self.freedofs, inverse=PARDISO_SAFE_TYPE)
                 self.safeguarded_factorizations += 1
                 if inverse.perturbed_pivots:
                     raise SingularMatrixError(
