@@ -74,8 +74,9 @@ class BorderedSystem:
     def apply(self, u: ng.BaseVector, out: ng.BaseVector) -> None:
         """The full residual at the full state u: its x rows from the form without the multipliers (dp and gamma
         enter as Parameters) plus its linear rows, its m rows the constraint integrals. The full form's Apply gives
-        the same to round-off at 1.2-1.4x the cost (the multipliers in every element), 1.6-1.9x with the linear
-        rows in the element loop (docs/performance.md 0.23)."""
+        the same to round-off at 1.2-1.4x the cost of the form without multipliers (the multipliers in every
+        element), which with its linear rows in the element loop costs 1.5-1.7x as much again (docs/performance.md
+        0.21 and 0.23)."""
         values = out.FV().NumPy()
         self.set_state(u.FV().NumPy())
         self.form.Apply(self.state.vec, self._rows)

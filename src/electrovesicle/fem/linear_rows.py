@@ -10,8 +10,8 @@ dC/dt and gamma are held:
 with t_b = :func:`~electrovesicle.fem.forms.tension_coefficient` and alpha_3 of eq (33). With the weight r they
 are made of the scalar space's mass matrix M = (u v r) and stiffness matrix K = (grad u . grad v r). The rest of
 the rows (the reactions F_1 v and -gamma_3 q, the electric rows) stays in the element loop of the Newton form.
-Taking these out of it makes the residual 25-30 % and the linearization about 35 % cheaper on the Case II mesh
-(docs/performance.md 0.23). M and K are of degree 5 and 3 with the weight and are integrated exactly, so the sum
+Taking these out of it makes the flow rows' residual 33-41 % and their linearization 33-36 % cheaper on the Case II
+mesh (docs/performance.md 0.23). M and K are of degree 5 and 3 with the weight and are integrated exactly, so the sum
 equals the full form to round-off (tests/test_bordered.py).
 """
 

@@ -368,8 +368,7 @@ class PhaseFieldProblem(PotentialCoupling, MirrorCoupling, Observation):
         """The C, P (and phi, S) rows of the residual (eqs 30-36, 45): trial/test (C, P[, phi[, S]]).
 
         ``linear=False`` leaves out the C and P rows' parts that are linear in (C, P) at fixed dC/dt coefficients
-        and gamma (dC/dt v, gamma's flux and :func:`~electrovesicle.fem.forms.linear_rows`), which the caller
-        adds as assembled matrices (fem/bordered.py).
+        and gamma, which the caller adds as assembled matrices (:mod:`~electrovesicle.fem.linear_rows`).
         """
         nd = self.nd
         C, P, *field = trial
