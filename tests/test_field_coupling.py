@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ngsolve as ng
 import numpy as np
 import pytest
 from conftest import assert_gradient_matches_energy, perturbed_C
@@ -9,6 +10,7 @@ from helpers import linearization_check
 
 from electrovesicle import load_preset
 from electrovesicle.fem.problem import PhaseFieldProblem
+from electrovesicle.fem.quadrature import energy_measure
 from electrovesicle.model.config_io import apply_overrides
 from electrovesicle.stepping.stepper import BDFStepper, SolverState
 
@@ -113,3 +115,32 @@ def test_flexoelectric_energy_of_the_symmetric_sphere_vanishes():
     f = problem.functionals(problem.initial_state())
     assert abs(f.flexoelectric_energy) < 1e-13 * f.bending_energy
     assert f.membrane_dielectric_energy < 0
+
+
+@pytest.mark.parametrize(
+    ("case", "extra"),
+    [("cell-case2", ["media.eps_o=8e-10"]), ("cell-case3", []), ("cell-case3", ["media.eps_o=8e-10"])],
+)
+def test_written_out_c_row_equals_the_differentiated_densities(case, extra):
+    """The C row's field part, written out, against NGSolve's Diff of the densities: residual and Jacobian."""
+    problem = _problem(case, extra)
+    u = problem.initial_state()
+    rng = np.random.default_rng(11)
+    free = np.array(problem.space.FreeDofs(), dtype=bool)
+    problem.set_solution(u + 1e-2 * rng.standard_normal(len(u)) * free)
+    C, P, _, _, phi, *rest = problem.space.TrialFunction()
+    v = problem.space.TestFunction()[0]
+    S = rest[0] if rest else None
+    e = problem.electric
+    rows, matrices = [], []
+    for c_row in (e.c_row, e.c_row_by_differentiation):
+        form = ng.BilinearForm(problem.space)
+        form += c_row(C, P, S, ng.grad(phi), v, ng.grad(v)) * ng.x * energy_measure()
+        out = problem.solution.vec.CreateVector()
+        form.Apply(problem.solution.vec, out)
+        form.AssembleLinearization(problem.solution.vec)
+        rows.append(np.array(out.FV().NumPy()))
+        matrices.append(np.array(form.mat.AsVector().FV().NumPy()))
+    assert np.max(np.abs(rows[0])) > 0.0
+    assert np.max(np.abs(rows[0] - rows[1])) < 1e-12 * np.max(np.abs(rows[1]))
+    assert np.max(np.abs(matrices[0] - matrices[1])) < 1e-12 * np.max(np.abs(matrices[1]))

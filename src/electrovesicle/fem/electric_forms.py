@@ -15,7 +15,9 @@ __all__ = [
     "conductivity",
     "conduction_equation",
     "electrolyte_dielectric_density",
+    "electrolyte_dielectric_variation",
     "membrane_dielectric_density",
+    "membrane_dielectric_variation",
     "permittivity",
 ]
 
@@ -52,3 +54,14 @@ def membrane_dielectric_density(grad_C: CF, grad_phi: CF, d0: float, b: float, e
 def electrolyte_dielectric_density(C: CF, grad_phi: CF, eps_i: float, eps_o: float) -> CF:
     """F_de density of eq (24): -eps_r(C) |grad phi|^2 / 2."""
     return -0.5 * permittivity(C, eps_i, eps_o) * (grad_phi * grad_phi)
+
+
+def membrane_dielectric_variation(grad_C: CF, grad_phi: CF, grad_v: CF, d0: float, b: float, eps_m: float) -> CF:
+    """d(eq 23's density)/d(grad C) . grad v at fixed phi: -(3 d b / (2 sqrt2)) eps_m |grad phi|^2 grad C . grad v
+    (the F_dm part of the paper's F_2, eq 33)."""
+    return -3.0 * d0 * b / (2.0 * SQRT2) * eps_m * (grad_phi * grad_phi) * (grad_C * grad_v)
+
+
+def electrolyte_dielectric_variation(grad_phi: CF, v: CF, eps_i: float, eps_o: float) -> CF:
+    """d(eq 24's density)/dC v at fixed phi: (eps_i - eps_o) |grad phi|^2 v / 4 (the F_de part of F_1, eq 33)."""
+    return 0.25 * (eps_i - eps_o) * (grad_phi * grad_phi) * v

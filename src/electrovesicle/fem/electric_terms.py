@@ -10,7 +10,8 @@ derivative of the densities at fixed P plus the adjoint of P's dependence on C, 
 de/dP = -(2 sqrt2 / 3) kappa s onto P's space. That projection is a second mixed variable S = Pi(s) (its own row,
 (S - s) q = 0), present only when e11 != 0. Putting beta_3 . grad C inside the projected P instead (the paper's
 eq 33) makes the assembled energy carry -(sqrt2/3) kappa^2 b ||(I - Pi) s||^2, the spurious mode of
-docs/validation.md §7. NGSolve differentiates the densities (``CoefficientFunction.Diff``). Solver units (k = 1).
+docs/validation.md §7. The C row's partial derivatives are written out; NGSolve's ``CoefficientFunction.Diff`` of the
+densities is kept as their reference (:meth:`ElectricTerms.c_row_by_differentiation`). Solver units (k = 1).
 """
 
 from __future__ import annotations
@@ -58,19 +59,45 @@ class ElectricTerms:
             return dm + de
         return self.flexo_density(C, P, grad_phi * grad_C) + dm + de
 
+    def flexo_variation(self, C: CF, P: CF, grad_C: CF, grad_phi: CF, v: CF, grad_v: CF) -> CF:
+        """d(e_fm)/dC [v] at fixed P (eq 20 written with P, module docstring): with s = grad phi . grad C,
+        sqrt2 kappa c0 C s v + (-(2 sqrt2 / 3) kappa P - (kappa c0 / sqrt2)(1 - C^2)) grad phi . grad v."""
+        kappa, c0 = self.kappa, self.nd.c0
+        s = grad_phi * grad_C
+        flux = -2.0 * SQRT2 / 3.0 * kappa * P - kappa * c0 / SQRT2 * (1.0 - C * C)
+        return SQRT2 * kappa * c0 * C * s * v + flux * (grad_phi * grad_v)
+
     def c_row(self, C: CF, P: CF, S: CF | None, grad_phi: CF, v: CF, grad_v: CF) -> CF:
         """Field part of the C row: d(static density)/dC [v] at fixed P, plus the adjoint of P(C) (eqs 32-33).
 
-        The adjoint of the P row ((P - gamma_3) q + alpha_3 grad C . grad q = 0) applied to the projected
-        de/dP = Lambda gives Lambda gamma_3'(C) v - alpha_3 grad Lambda . grad v, Lambda = -(2 sqrt2/3) kappa S.
+        The partial derivatives of :meth:`static_density` are written out (:meth:`flexo_variation` and
+        ``electric_forms``' variations; ``CoefficientFunction.Diff`` gives the same to round-off at 3-4x the
+        linearization's cost, tests/test_field_coupling.py). The adjoint of the P row ((P - gamma_3) q +
+        alpha_3 grad C . grad q = 0) applied to the projected de/dP = Lambda gives
+        Lambda gamma_3'(C) v - alpha_3 grad Lambda . grad v, Lambda = -(2 sqrt2/3) kappa S.
         """
         from ngsolve import grad
 
-        density = self.static_density(C, P, grad(C), grad_phi)
-        row = density.Diff(C, v)
+        nd = self.nd
+        grad_C = grad(C)
+        row = ef.membrane_dielectric_variation(grad_C, grad_phi, grad_v, nd.d0, nd.b, nd.eps_m)
+        if nd.eps_i != nd.eps_o:
+            row = row + ef.electrolyte_dielectric_variation(grad_phi, v, nd.eps_i, nd.eps_o)
+        if S is not None and self.flexoelectric:
+            scale = -2.0 * SQRT2 / 3.0 * self.kappa  # Lambda = scale * S
+            row = row + self.flexo_variation(C, P, grad_C, grad_phi, v, grad_v)
+            row = row + scale * S * forms.gamma3_slope(C, 1.0, nd.b, nd.c0) * v
+            row = row - scale * forms.alpha3(1.0, nd.b) * (grad(S) * grad_v)
+        return row
+
+    def c_row_by_differentiation(self, C: CF, P: CF, S: CF | None, grad_phi: CF, v: CF, grad_v: CF) -> CF:
+        """:meth:`c_row` with NGSolve differentiating :meth:`static_density` and gamma_3 (its reference)."""
+        from ngsolve import grad
+
+        row = self.static_density(C, P, grad(C), grad_phi).Diff(C, v)
         if S is not None and self.flexoelectric:
             nd = self.nd
-            scale = -2.0 * SQRT2 / 3.0 * self.kappa  # Lambda = scale * S
+            scale = -2.0 * SQRT2 / 3.0 * self.kappa
             row = row + scale * S * forms.gamma3(C, 1.0, nd.b, nd.c0).Diff(C, v)
             row = row - scale * forms.alpha3(1.0, nd.b) * (grad(S) * grad_v)
         return row

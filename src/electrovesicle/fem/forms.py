@@ -19,6 +19,7 @@ __all__ = [
     "bending_energy_density",
     "bending_reaction",
     "gamma3",
+    "gamma3_slope",
     "localized_volume_density",
     "multiplier_columns",
     "p_equation",
@@ -46,6 +47,11 @@ def gamma3(C: CF, k: float, b: float, c0: float) -> CF:
     P = (3 sqrt2 k / 4) g with g the bracket of eq (19).
     """
     return 3.0 * SQRT2 * k / (8.0 * b) * (-2.0 * C + SQRT2 * c0 * b) * (C * C - 1.0)
+
+
+def gamma3_slope(C: CF, k: float, b: float, c0: float) -> CF:
+    """d gamma_3 / dC = (3 sqrt2 k / (4 b)) (1 - 3 C^2 + sqrt2 c0 b C) (eq 33; the P row's derivative in C)."""
+    return 3.0 * SQRT2 * k / (4.0 * b) * (1.0 - 3.0 * C * C + SQRT2 * c0 * b * C)
 
 
 def bending_energy_density(P: CF, k: float, b: float) -> CF:
