@@ -71,7 +71,7 @@ class ElectricTerms:
         """Field part of the C row: d(static density)/dC [v] at fixed P, plus the adjoint of P(C) (eqs 32-33).
 
         The partial derivatives of :meth:`static_density` are written out (:meth:`flexo_variation` and
-        ``electric_forms``' variations; ``CoefficientFunction.Diff`` gives the same to round-off at 3-4x the
+        ``electric_forms``' variations; ``CoefficientFunction.Diff`` gives the same to round-off at 1.8-3.9x the
         linearization's cost, tests/test_field_coupling.py). The adjoint of the P row ((P - gamma_3) q +
         alpha_3 grad C . grad q = 0) applied to the projected de/dP = Lambda gives
         Lambda gamma_3'(C) v - alpha_3 grad Lambda . grad v, Lambda = -(2 sqrt2/3) kappa S.
