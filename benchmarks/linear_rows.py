@@ -53,7 +53,9 @@ def main() -> None:
 
     def split_residual() -> None:
         system.form.Apply(x, split_rows)
-        system._add_linear_rows(split_rows)
+        history = problem.history.vec.FV().NumPy()
+        rows = split_rows.FV().NumPy()
+        system.linear_rows.add_to_residual(rows, x.FV().NumPy(), problem.rate.Get(), history, system.gam.Get())
 
     began = time.perf_counter()
     system.linearize(x)  # the first call also places M and K in the Newton matrix's pattern

@@ -84,11 +84,18 @@ class ElectricTerms:
         if nd.eps_i != nd.eps_o:
             row = row + ef.electrolyte_dielectric_variation(grad_phi, v, nd.eps_i, nd.eps_o)
         if S is not None and self.flexoelectric:
-            scale = -2.0 * SQRT2 / 3.0 * self.kappa  # Lambda = scale * S
             row = row + self.flexo_variation(C, P, grad_C, grad_phi, v, grad_v)
-            row = row + scale * S * forms.gamma3_slope(C, 1.0, nd.b, nd.c0) * v
-            row = row - scale * forms.alpha3(1.0, nd.b) * (grad(S) * grad_v)
+            row = self._with_p_adjoint(row, S, forms.gamma3_slope(C, 1.0, nd.b, nd.c0) * v, grad_v)
         return row
+
+    def _with_p_adjoint(self, row: CF, S: CF, gamma3_variation: CF, grad_v: CF) -> CF:
+        """row + Lambda gamma_3'(C) v - alpha_3 grad Lambda . grad v, Lambda = -(2 sqrt2/3) kappa S (:meth:`c_row`);
+        ``gamma3_variation`` is gamma_3'(C) v."""
+        from ngsolve import grad
+
+        scale = -2.0 * SQRT2 / 3.0 * self.kappa  # Lambda = scale * S
+        row = row + scale * S * gamma3_variation
+        return row - scale * forms.alpha3(1.0, self.nd.b) * (grad(S) * grad_v)
 
     def c_row_by_differentiation(self, C: CF, P: CF, S: CF | None, grad_phi: CF, v: CF, grad_v: CF) -> CF:
         """:meth:`c_row` with NGSolve differentiating :meth:`static_density` and gamma_3 (its reference)."""
@@ -97,9 +104,7 @@ class ElectricTerms:
         row = self.static_density(C, P, grad(C), grad_phi).Diff(C, v)
         if S is not None and self.flexoelectric:
             nd = self.nd
-            scale = -2.0 * SQRT2 / 3.0 * self.kappa
-            row = row + scale * S * forms.gamma3(C, 1.0, nd.b, nd.c0).Diff(C, v)
-            row = row - scale * forms.alpha3(1.0, nd.b) * (grad(S) * grad_v)
+            row = self._with_p_adjoint(row, S, forms.gamma3(C, 1.0, nd.b, nd.c0).Diff(C, v), grad_v)
         return row
 
     def projection_row(self, S: CF, grad_C: CF, grad_phi: CF, q: CF) -> CF:

@@ -189,7 +189,7 @@ def multiplier_columns(
     is then C) the second is its variation.
     """
     first = -0.5 * v if slope is None else slope * v
+    flux = tension_coefficient(b, symmetric_area_C is not None) * (grad_C * grad_v)
     if symmetric_area_C is None:
-        return first, 3.0 * SQRT2 / 2.0 * b * (grad_C * grad_v)
-    second = 3.0 * SQRT2 / 4.0 * b * (grad_C * grad_v) + symmetric_area_reaction(symmetric_area_C, b) * v
-    return first, second
+        return first, flux
+    return first, flux + symmetric_area_reaction(symmetric_area_C, b) * v
