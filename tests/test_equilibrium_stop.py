@@ -1,5 +1,5 @@
-"""The equilibrium stop: the F_bm rate test, the shape-rate test (``time.shape_rate_tol``) and the optional
-multiplier-rate test (``time.multiplier_rate_tol``)."""
+"""The equilibrium stop: the F_bm rate test, the shape-rate test (``time.shape_rate_tol``), the drift-rate test
+(``time.drift_rate_tol``) and the optional multiplier-rate test (``time.multiplier_rate_tol``)."""
 
 from __future__ import annotations
 
@@ -103,6 +103,32 @@ def test_without_a_contour_the_shape_test_leaves_the_decision_to_f_bm():
     assert _first_stop(SteadyStateStop(1e-7, 3, shape_tol=1e-7), rows) == 300.0
 
 
+def _travelling_sphere(speed: float, t_end: float = 2000.0, dt: float = 10.0) -> list[dict[str, float]]:
+    """A sphere that keeps its energy and shape while its centroid moves at ``speed`` (m/s)."""
+    return [
+        {
+            "time_s": i * dt,
+            "dt_s": dt,
+            "bending_energy_J": 8.0 * math.pi * K_BEND,
+            "aspect_ratio": 1.0,
+            "centroid_z_m": speed * i * dt,
+        }
+        for i in range(int(t_end / dt) + 1)
+    ]
+
+
+def test_the_drift_test_does_not_call_a_travelling_sphere_an_equilibrium():
+    """fig12's e11 = 2.5e-11 C/m variant on the converged mesh drifts up at 0.044 um per 1000 s (4.4e-11 m/s,
+    4.4e-6 R0 per s) with F_bm and the aspect steady: the drift test keeps it running, the other tests stop it."""
+    drifting = _travelling_sphere(4.4e-11)
+    assert _first_stop(SteadyStateStop(1e-7, 3, shape_tol=1e-7), drifting) == 30.0
+    drift_stop = SteadyStateStop(1e-7, 3, shape_tol=1e-7, drift_tol=1e-7, length_scale=R0)
+    assert _first_stop(drift_stop, drifting) is None
+    # a drift below the bound (0.5 R0 tol) passes: the test compares the step's displacement with tol R0 dt
+    assert _first_stop(drift_stop, _travelling_sphere(0.5e-7 * R0)) == 30.0
+    assert _first_stop(drift_stop, _travelling_sphere(1.5e-7 * R0)) is None
+
+
 def test_from_config_reads_the_tolerance_and_the_bending_scales():
     cfg = apply_overrides(load_preset("cell-case1"), ["time.multiplier_rate_tol=1e-8"])
     stop = SteadyStateStop.from_config(cfg)
@@ -113,6 +139,8 @@ def test_from_config_reads_the_tolerance_and_the_bending_scales():
     assert stop.patience == 3
     assert SteadyStateStop.from_config(load_preset("cell-case1")).multiplier_tol == 0.0  # off by default
     assert stop.shape_tol == cfg.time.shape_rate_tol == 1e-7  # on by default
+    assert stop.drift_tol == cfg.time.drift_rate_tol == 1e-7  # on by default
+    assert stop.length_scale == radius
 
 
 QUIET_SPHERE = ("mesh.kind=adaptive", "phase_field.b=1e-6", "mesh.h_interface=3.3e-7")

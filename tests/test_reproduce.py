@@ -79,9 +79,11 @@ def test_converged_column_drops_the_mesh_and_the_pinned_steps_keeps_b_and_closes
     )
     assert free.time.t_end == pinned.time.t_end == 20.0
     # the paper-mesh column stops on the F_bm rate alone, as its committed tables did; the converged one also
-    # waits for the shape (time.shape_rate_tol, decisions.md Equilibrium)
+    # waits for the shape and for the centroid (time.shape_rate_tol, time.drift_rate_tol, decisions.md Equilibrium)
     assert paper.time.shape_rate_tol == pinned.time.shape_rate_tol == 0.0
     assert converged.time.shape_rate_tol == free.time.shape_rate_tol == load_preset("vesicle").time.shape_rate_tol > 0
+    assert paper.time.drift_rate_tol == pinned.time.drift_rate_tol == 0.0
+    assert converged.time.drift_rate_tol == free.time.drift_rate_tol == load_preset("vesicle").time.drift_rate_tol > 0
 
 
 def test_bad_target_is_one_line_exit_2(tmp_path, capsys):

@@ -52,6 +52,14 @@ class TimeControl(Section):
         lo=0,
         lo_open=False,
     )
+    drift_rate_tol: float = param(
+        1.0e-7,
+        "1/s",
+        "equilibrium also needs |d(centroid z)/dt| / R0 below this on the same steps (0: off): a sphere that "
+        "travels passes the F_bm and shape tests",
+        lo=0,
+        lo_open=False,
+    )
     migration_tol: float = param(
         1.0e-2,
         "-",

@@ -13,9 +13,11 @@ from .resolution import resolution_warning
 
 __all__ = [
     "COLLAPSE_REASON",
+    "RUNAWAY_REASON",
     "CoreWatch",
     "InterfaceCollapseStop",
     "LogObserver",
+    "MultiplierRunawayStop",
     "ProgressBar",
     "ResolutionWatch",
     "SteadyStateStop",
@@ -42,8 +44,10 @@ class SteadyStateStop(StopObserver):
     at a sphere, so a near-sphere deforming at a steady rate changes it only at second order (a weak field's
     prolate mode from the sphere passes the F_bm test at once). With ``multiplier_tol`` > 0 they must also have
     |d(dp)/dt| / pressure_scale and |d(gamma)/dt| / tension_scale below it (1/s): the multipliers relax more
-    slowly than F_bm, which is quadratic in the distance to equilibrium (docs/decisions.md, Equilibrium).
-    Stateless: it reads the history, so a resumed run decides exactly as an uninterrupted one.
+    slowly than F_bm, which is quadratic in the distance to equilibrium (docs/decisions.md, Equilibrium). With
+    ``drift_tol`` > 0 they must also have |d(centroid z)/dt| / ``length_scale`` below it (1/s): a travelling sphere
+    keeps its energies and its shape. Stateless: it reads the history, so a resumed run decides exactly as an
+    uninterrupted one.
 
     Args:
         tol: relative energy change per unit time, 1/s (``time.equilibrium_tol``).
@@ -52,6 +56,8 @@ class SteadyStateStop(StopObserver):
         pressure_scale: unit of the osmotic pressure in that bound, Pa (k / R0^3).
         tension_scale: unit of the surface tension in that bound, N/m (k / R0^2).
         shape_tol: aspect-ratio rate bound, 1/s (``time.shape_rate_tol``; 0 switches it off).
+        drift_tol: centroid rate bound, 1/s (``time.drift_rate_tol``; 0 switches it off).
+        length_scale: unit of the centroid in that bound, m (R0).
     """
 
     def __init__(
@@ -62,12 +68,16 @@ class SteadyStateStop(StopObserver):
         pressure_scale: float = 1.0,
         tension_scale: float = 1.0,
         shape_tol: float = 0.0,
+        drift_tol: float = 0.0,
+        length_scale: float = 1.0,
     ) -> None:
         self.tol = tol
         self.patience = patience
         self.multiplier_tol = multiplier_tol
         self.scales = (("osmotic_pressure_Pa", pressure_scale), ("surface_tension_N_per_m", tension_scale))
         self.shape_tol = shape_tol
+        self.drift_tol = drift_tol
+        self.length_scale = length_scale
 
     @classmethod
     def from_config(cls, config: Any) -> SteadyStateStop:
@@ -80,6 +90,8 @@ class SteadyStateStop(StopObserver):
             pressure_scale=k / R0**3,
             tension_scale=k / R0**2,
             shape_tol=t.shape_rate_tol,
+            drift_tol=t.drift_rate_tol,
+            length_scale=R0,
         )
 
     def _quiet(self, old: dict[str, float], new: dict[str, float]) -> bool:
@@ -91,6 +103,10 @@ class SteadyStateStop(StopObserver):
         if self.shape_tol > 0.0:
             change = abs(new.get("aspect_ratio", np.nan) - old.get("aspect_ratio", np.nan))
             if np.isfinite(change) and not change < self.shape_tol * new["dt_s"]:  # no contour: F_bm decides
+                return False
+        if self.drift_tol > 0.0:
+            drift = abs(new.get("centroid_z_m", np.nan) - old.get("centroid_z_m", np.nan))
+            if np.isfinite(drift) and not drift < self.drift_tol * self.length_scale * new["dt_s"]:
                 return False
         if self.multiplier_tol <= 0.0:
             return True
@@ -208,6 +224,62 @@ class InterfaceCollapseStop(StopObserver):
         return (
             f"{COLLAPSE_REASON} {width * 1e6:.3g} um = {width / self.b:.2f} b (below phase_field.min_width = "
             f"{self.fraction:g} b): the profile is no longer the tanh of width b"
+        )
+
+
+RUNAWAY_REASON = "stopped: the multipliers diverge"
+RUNAWAY_ORDER = 100.0
+"""Growth order d ln|gamma| / d ln t above which the area multiplier counts as diverging: a smooth rise from the
+start grows like a power t^q of modest q, while a blow-up gamma ~ (t* - t)^-p has order p t / (t* - t), which
+passes any bound before t*, and an exponential e^(t/tau) passes 100 only after 100 e-foldings."""
+RUNAWAY_FLOOR = 1.0
+"""Smallest |gamma| R0^2 / k the test considers (a tension near zero changes its logarithm by O(1) at once)."""
+
+
+class MultiplierRunawayStop(StopObserver):
+    """Stop when the area multiplier grows faster than any power of t: the constrained flow has no solution beyond.
+
+    With the leak-free densities a sphere that holds its area and volume has two nearly parallel constraint
+    gradients (docs/model.md eq D), and its multipliers take a large pair Delta p ~ -2 gamma / R that exerts
+    almost no force. Driven by the flexoelectric term, that pair can blow up in finite time (validation.md §23:
+    the blow-up time converges as the step shrinks, so it is the flow's, not the stepper's); the steps then
+    shrink without end. The stop ends such a run with a documented reason. Stateless (it reads the history).
+
+    Args:
+        tension_scale: k / R0^2, N/m (``RUNAWAY_FLOOR`` is in this unit).
+    """
+
+    def __init__(self, tension_scale: float) -> None:
+        self.tension_scale = tension_scale
+
+    @classmethod
+    def from_config(cls, config: Any) -> MultiplierRunawayStop:
+        """The stop of a configuration (scale k / R0^2)."""
+        return cls(config.membrane.k / config.geometry.R0**2)
+
+    def _order(self, old: dict[str, float], new: dict[str, float]) -> float:
+        """d ln|gamma| / d ln t over one step (0 unless gamma keeps its sign above the floor)."""
+        g_old, g_new = old["surface_tension_N_per_m"], new["surface_tension_N_per_m"]
+        t_old, t_new = old["time_s"], new["time_s"]
+        if new.get("remeshed", 0.0) or not (g_old * g_new > 0.0 and t_new > t_old > 0.0):
+            return 0.0
+        if abs(g_old) < RUNAWAY_FLOOR * self.tension_scale:
+            return 0.0
+        return float(np.log(abs(g_new / g_old)) / np.log(t_new / t_old))
+
+    def handle(self, context: Any, snapshot: Snapshot) -> str | None:
+        rows = context.history[-3:]
+        if len(rows) < 3:
+            return None
+        # two steps in a row: one step's jump is also what a multiplier that Newton left loose can do
+        orders = [self._order(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True)]
+        if not min(orders) > RUNAWAY_ORDER:
+            return None
+        new = rows[-1]
+        return (
+            f"{RUNAWAY_REASON}: gamma = {new['surface_tension_N_per_m']:.3g} N/m and dp = "
+            f"{new['osmotic_pressure_Pa']:.3g} Pa grow as t^{orders[-1]:.0f}; the area and volume constraints of a "
+            "sphere are degenerate (docs/model.md §5)"
         )
 
 

@@ -14,6 +14,7 @@ from ..observe.observers import (
     CoreWatch,
     InterfaceCollapseStop,
     LogObserver,
+    MultiplierRunawayStop,
     ProgressBar,
     ResolutionWatch,
     SteadyStateStop,
@@ -62,9 +63,10 @@ def run(
     """
     cfg = load_config(config) if isinstance(config, str | Path) else config
     geometry = cfg.geometry
-    observers: list[object] = [  # contact and collapse first: never reported converged
+    observers: list[object] = [  # contact, collapse and runaway first: never reported converged
         BoxContactStop(geometry.W / 2, geometry.L / 2, CONTACT_GAP_PER_B * cfg.phase_field.b),
         InterfaceCollapseStop(cfg.phase_field.b, cfg.phase_field.min_width),
+        MultiplierRunawayStop.from_config(cfg),
         SteadyStateStop.from_config(cfg),
         SteadyMigrationStop.from_config(cfg),
         LogObserver(),

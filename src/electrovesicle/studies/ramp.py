@@ -8,8 +8,9 @@ is the same resumable run as ``electrovesicle run``, so an interrupted ramp resu
 finished levels are skipped.
 
 A ramp ends at the first level that fails, whose vesicle reaches the box (contact, a documented stop of a
-run: the next level would start from a membrane already at the electrode), or whose interface thinned below
-``phase_field.min_width`` (the collapse stop). Contact and collapse are normal ends of a ramp
+run: the next level would start from a membrane already at the electrode), whose interface thinned below
+``phase_field.min_width`` (the collapse stop), or whose multipliers diverged (the runaway stop). These are normal
+ends of a ramp
 (:attr:`RampResult.failed` is False); a failed level is not.
 """
 
@@ -28,7 +29,7 @@ from ..io.results import load_run
 from ..model.config_io import config_from_dict, config_to_dict, differing_keys
 from ..model.parameters import Config, ConfigError
 from ..observe.migration import CONTACT_REASON
-from ..observe.observers import COLLAPSE_REASON
+from ..observe.observers import COLLAPSE_REASON, RUNAWAY_REASON
 from ..simulation.driver import INTERRUPTED
 from ..simulation.run import run
 
@@ -40,9 +41,10 @@ NOT_RUN = "not run"
 
 
 def ends_ramp(status: str) -> bool:
-    """Whether a level with this run status ends the ramp: a failure, contact with the box, or a collapsed profile
-    (the next level would start from a membrane at the electrode, or from a profile the model no longer holds)."""
-    return status.startswith(("failed", CONTACT_REASON, COLLAPSE_REASON))
+    """Whether a level with this run status ends the ramp: a failure, contact with the box, a collapsed profile or
+    diverged multipliers (the next level would start from a membrane at the electrode, from a profile the model no
+    longer holds, or from a state the constrained flow cannot continue)."""
+    return status.startswith(("failed", CONTACT_REASON, COLLAPSE_REASON, RUNAWAY_REASON))
 
 
 @dataclass

@@ -38,11 +38,12 @@ PAPER_SETUP = (
     "constraints.volume_functional=paper",
     "constraints.area_functional=paper",
     "time.shape_rate_tol=0",
+    "time.drift_rate_tol=0",
 )
 """Every target starts from the paper's setup: its uniform mesh of Q2 rectangles (a target may grade it) and its
 volume and area functionals, eqs (25) and (26)'s gradient form; and the equilibrium stop on the F_bm rate alone,
 with which the committed paper-mesh tables in docs/reproduction/ were computed (the converged column uses the
-default shape-rate test, which waits for a near-sphere that still deforms)."""
+default shape- and drift-rate tests, which wait for a near-sphere that still deforms or travels)."""
 CONVERGED_SETUP = (
     "mesh.kind=adaptive",
     "constraints.volume_functional=localized",
@@ -59,6 +60,7 @@ CONVERGED_DROPS = (
     "constraints.volume_functional=",
     "constraints.area_functional=",
     "time.shape_rate_tol=",
+    "time.drift_rate_tol=",
 )
 """Settings the converged column drops from the target's (and ``--quick``'s) overrides: the paper-mesh geometry, the
 paper's densities (:data:`CONVERGED_SETUP` sets its own), the F_bm-only equilibrium stop, and the pinned first and
