@@ -108,6 +108,20 @@ def test_initial_step_backs_off_from_failed_probes_and_stops_at_dt_max() -> None
     assert initial_step(lambda dt: 0.0, 1e-3, 0.8, 0.9, 1e-8, 5.0, 1e-3) == 5.0
 
 
+def test_initial_step_returns_a_tested_step_when_the_probes_end_on_a_failure() -> None:
+    """fig10's 2 kV/m level (converged mesh): three probes passed far below the target, the fit then jumped 535x to
+    a step whose solve failed, and the untested tenth of it (53x the largest probe that passed) was returned."""
+    calls: list[float] = []
+
+    def change(dt: float) -> float | None:
+        calls.append(dt)
+        return None if dt > 1.0 else 1e-4 * dt**0.5  # an initial layer: the change grows slower than dt
+
+    dt = initial_step(change, 1e-3, 0.8, 0.9, 1e-8, 1e3, 1e-4)
+    assert len(calls) == 4 and all(change(c) is None for c in calls[2:])  # the last two probes failed
+    assert dt == max(c for c in calls if c <= 1.0) == pytest.approx(0.1)  # the largest probe that passed
+
+
 def test_a_coarse_field_run_with_default_stepping_takes_steps() -> None:
     """``run cell --set field.E0=3e4`` on a coarse mesh failed with zero steps at dt0 = 40 s, dt_min = 0.1 s."""
     from electrovesicle.simulation.run import run

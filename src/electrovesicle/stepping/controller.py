@@ -36,7 +36,10 @@ def initial_step(
     (1 for the first), and the next probe is the step where the fit reaches the target, until a probe lies
     within a factor two of the target (that probe's step is returned) or :data:`PROBES` solves are spent (the
     larger of the last fit's step and the largest probe below the target is returned; the error test then
-    decides). A failed probe (Newton, solver) retries ten times smaller, and later probes stay below it.
+    decides). A failed probe (Newton, solver) retries ten times smaller, and later probes stay below it; if the
+    probes run out on a failure, the largest probe that passed is returned, not the untested retry (fig10's 2 kV/m
+    level on the converged mesh: probes passed up to 0.187 s and failed at 100 s, and a first step of 10 s then
+    failed at 0.8x per rejection for half an hour).
 
     Args:
         change: delta(dt) of one implicit Euler step from the initial state, or None if the solve failed.
@@ -54,12 +57,15 @@ def initial_step(
     passed = 0.0  # largest probe whose change was below the target
     failed = math.inf  # smallest probe whose solve failed
     previous: tuple[float, float] | None = None
+    untested_retry = False  # dt is a failed probe's tenth, not a fit: it may lie far above every probe that passed
     for _ in range(PROBES):
         delta = change(dt)
         if delta is None or not math.isfinite(delta):
             failed = min(failed, dt)
             dt = max(dt / 10.0, dt_min)
+            untested_retry = True
             continue
+        untested_retry = False
         if 0.5 * target <= delta <= target or (delta < target and dt >= dt_max):
             return dt
         if delta < target:
@@ -74,6 +80,8 @@ def initial_step(
         if proposal >= failed:  # stay below a step whose solve failed
             proposal = math.sqrt(dt * failed)
         dt = min(max(proposal, dt_min), dt_max)
+    if untested_retry and passed > 0.0:
+        return passed
     best = max(passed, dt) if dt < failed else passed
     return max(best, dt_min)
 
