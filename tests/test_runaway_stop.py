@@ -23,6 +23,17 @@ FIG12_TAIL = (
 )
 
 
+# its e11 = 2.5e-11 C/m variant, whose gamma passed through a pole between two steps
+FIG12_POLE = (
+    (7731.5, 5.4475e-3, -1087.8),
+    (7792.0, 8.0078e-3, -1599.0),
+    (7856.0, 1.3952e-2, -2786.0),
+    (7920.0, 4.9933e-2, -9970.6),
+    (7984.0, -3.3880e-2, 6765.1),
+    (8048.0, -1.2590e-2, 2513.9),
+)
+
+
 def _rows(samples):
     return [{"time_s": t, "surface_tension_N_per_m": g, "osmotic_pressure_Pa": p} for t, g, p in samples]
 
@@ -38,6 +49,10 @@ def _first_stop(stop: MultiplierRunawayStop, rows: list[dict[str, float]]) -> fl
 
 def test_the_recorded_blow_up_stops_two_steps_into_it():
     assert _first_stop(MultiplierRunawayStop(TENSION), _rows(FIG12_TAIL)) == 230.41
+
+
+def test_a_pole_that_the_steps_jump_over_stops_the_run():
+    assert _first_stop(MultiplierRunawayStop(TENSION), _rows(FIG12_POLE)) == 7984.0
 
 
 def test_a_blow_up_stops_before_its_time_and_a_power_law_rise_never():
@@ -67,8 +82,11 @@ def test_one_jump_a_sign_change_or_a_tiny_tension_is_not_a_runaway():
     assert _first_stop(stop, jitter) is None
     crossing = _rows(((10.0, -1e-6, 0.0), (10.01, 1e-3, 0.0), (10.02, 1.0, 0.0)))  # through zero
     assert _first_stop(stop, crossing) is None
-    tiny = _rows(((10.0, 1e-3 * TENSION, 0.0), (10.01, 0.1 * TENSION, 0.0), (10.02, 0.9 * TENSION, 0.0)))
-    assert _first_stop(stop, tiny) is None  # below k / R0^2: the logarithm of a near-zero value jumps at once
+    # a multiplier that jumps up, then flips sign twice (0.11's Maxwell runs at b = 0.25 um): an oscillation
+    flips = _rows(((0.69, 7.5e-6, 0.0), (0.80, 2.0e-5, 0.0), (0.918, -4.2e-6, 0.0), (0.930, 1.5e-6, 0.0)))
+    assert _first_stop(stop, flips) is None
+    tiny = _rows(((10.0, 0.1 * TENSION, 0.0), (10.01, 10 * TENSION, 0.0), (10.02, 90 * TENSION, 0.0)))
+    assert _first_stop(stop, tiny) is None  # below 100 k / R0^2: the paper's densities' multipliers
     remeshed = _rows(FIG12_TAIL)
     remeshed[-1]["remeshed"] = 1.0
     assert _first_stop(stop, remeshed) is None  # the transfer's jump is not the flow's

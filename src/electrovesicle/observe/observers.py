@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import math
 from typing import Any
 
 import numpy as np
@@ -232,8 +233,10 @@ RUNAWAY_ORDER = 100.0
 """Growth order d ln|gamma| / d ln t above which the area multiplier counts as diverging: a smooth rise from the
 start grows like a power t^q of modest q, while a blow-up gamma ~ (t* - t)^-p has order p t / (t* - t), which
 passes any bound before t*, and an exponential e^(t/tau) passes 100 only after 100 e-foldings."""
-RUNAWAY_FLOOR = 1.0
-"""Smallest |gamma| R0^2 / k the test considers (a tension near zero changes its logarithm by O(1) at once)."""
+RUNAWAY_FLOOR = 100.0
+"""Smallest |gamma| R0^2 / k the test considers. The paper's densities keep gamma within about 10 k / R0^2 (Case I
+5.5, Case II 12), and near zero a tension changes its logarithm by O(1) at once; the leak-free pair of a sphere
+is 1e3-1e5 k / R0^2 (docs/validation.md §22-23)."""
 
 
 class MultiplierRunawayStop(StopObserver):
@@ -242,8 +245,9 @@ class MultiplierRunawayStop(StopObserver):
     With the leak-free densities a sphere that holds its area and volume has two nearly parallel constraint
     gradients (docs/model.md eq D), and its multipliers take a large pair Delta p ~ -2 gamma / R that exerts
     almost no force. Driven by the flexoelectric term, that pair can blow up in finite time (validation.md §23:
-    the blow-up time converges as the step shrinks, so it is the flow's, not the stepper's); the steps then
-    shrink without end. The stop ends such a run with a documented reason. Stateless (it reads the history).
+    the blow-up stays when the steps shrink, so it is the flow's, not the stepper's); the steps then shrink
+    without end, or step over the pole to the other sign. The stop ends such a run with a documented reason.
+    Stateless (it reads the history).
 
     Args:
         tension_scale: k / R0^2, N/m (``RUNAWAY_FLOOR`` is in this unit).
@@ -258,27 +262,34 @@ class MultiplierRunawayStop(StopObserver):
         return cls(config.membrane.k / config.geometry.R0**2)
 
     def _order(self, old: dict[str, float], new: dict[str, float]) -> float:
-        """d ln|gamma| / d ln t over one step (0 unless gamma keeps its sign above the floor)."""
+        """d ln|gamma| / d ln t over one step; infinite if gamma changed sign through a pole (both ends above the
+        floor); 0 below the floor or after a remesh."""
         g_old, g_new = old["surface_tension_N_per_m"], new["surface_tension_N_per_m"]
         t_old, t_new = old["time_s"], new["time_s"]
-        if new.get("remeshed", 0.0) or not (g_old * g_new > 0.0 and t_new > t_old > 0.0):
+        floor = RUNAWAY_FLOOR * self.tension_scale
+        if new.get("remeshed", 0.0) or not (t_new > t_old > 0.0) or min(abs(g_old), abs(g_new)) < floor:
             return 0.0
-        if abs(g_old) < RUNAWAY_FLOOR * self.tension_scale:
-            return 0.0
+        if g_old * g_new < 0.0:  # through the pole: the integrator stepped over the singular point
+            return math.inf
         return float(np.log(abs(g_new / g_old)) / np.log(t_new / t_old))
+
+    @staticmethod
+    def _growth(order: float) -> str:
+        return "changed sign through a pole" if math.isinf(order) else f"grow as t^{order:.0f}"
 
     def handle(self, context: Any, snapshot: Snapshot) -> str | None:
         rows = context.history[-3:]
         if len(rows) < 3:
             return None
-        # two steps in a row: one step's jump is also what a multiplier that Newton left loose can do
+        # two steps in a row (growth, then growth or a pole): one step's jump is also what a multiplier that
+        # Newton left loose can do
         orders = [self._order(a, b) for a, b in zip(rows[:-1], rows[1:], strict=True)]
-        if not min(orders) > RUNAWAY_ORDER:
+        if not (math.isfinite(orders[0]) and min(orders) > RUNAWAY_ORDER):  # two sign changes: an oscillation
             return None
         new = rows[-1]
         return (
             f"{RUNAWAY_REASON}: gamma = {new['surface_tension_N_per_m']:.3g} N/m and dp = "
-            f"{new['osmotic_pressure_Pa']:.3g} Pa grow as t^{orders[-1]:.0f}; the area and volume constraints of a "
+            f"{new['osmotic_pressure_Pa']:.3g} Pa {self._growth(orders[-1])}; the area and volume constraints of a "
             "sphere are degenerate (docs/model.md §5)"
         )
 
