@@ -234,9 +234,9 @@ RUNAWAY_ORDER = 100.0
 start grows like a power t^q of modest q, while a blow-up gamma ~ (t* - t)^-p has order p t / (t* - t), which
 passes any bound before t*, and an exponential e^(t/tau) passes 100 only after 100 e-foldings."""
 RUNAWAY_FLOOR = 100.0
-"""Smallest |gamma| R0^2 / k the test considers. The paper's densities keep gamma within about 10 k / R0^2 (Case I
-5.5, Case II 12), and near zero a tension changes its logarithm by O(1) at once; the leak-free pair of a sphere
-is 1e3-1e5 k / R0^2 (docs/validation.md §22-23)."""
+"""Smallest |gamma| R0^2 / k the test considers: near zero a tension changes its logarithm by O(1) at once. The
+paper's densities give 5.5 (Case I) to 150 (fig6's paper mesh at 70 kV/m) k / R0^2, the leak-free pair of a
+sphere 1e3-1e5 (docs/validation.md §22-23)."""
 
 
 class MultiplierRunawayStop(StopObserver):
