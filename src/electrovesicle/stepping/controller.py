@@ -38,8 +38,8 @@ def initial_step(
     larger of the last fit's step and the largest probe below the target is returned; the error test then
     decides). A failed probe (Newton, solver) retries ten times smaller, and later probes stay below it; if the
     probes run out on a failure, the largest probe that passed is returned, not the untested retry (fig10's 2 kV/m
-    level on the converged mesh: probes passed up to 0.187 s and failed at 100 s, and a first step of 10 s then
-    failed at 0.8x per rejection for half an hour).
+    level on the converged mesh: probes passed up to 0.187 s and failed at 100 s, and from a first step of 10 s,
+    shrunk by 0.8 per failed attempt, the run had no accepted step after 18 min).
 
     Args:
         change: delta(dt) of one implicit Euler step from the initial state, or None if the solve failed.
