@@ -101,13 +101,10 @@ class SteadyStateStop(StopObserver):
         e_new, e_old = new["bending_energy_J"], old["bending_energy_J"]
         if not abs(e_new - e_old) < self.tol * max(abs(e_new), 1e-300) * new["dt_s"]:
             return False
-        if self.shape_tol > 0.0:
-            change = abs(new.get("aspect_ratio", np.nan) - old.get("aspect_ratio", np.nan))
-            if np.isfinite(change) and not change < self.shape_tol * new["dt_s"]:  # no contour: F_bm decides
-                return False
-        if self.drift_tol > 0.0:
-            drift = abs(new.get("centroid_z_m", np.nan) - old.get("centroid_z_m", np.nan))
-            if np.isfinite(drift) and not drift < self.drift_tol * self.length_scale * new["dt_s"]:
+        # the contour's descriptors (no contour, NaN: F_bm decides)
+        for key, rate in (("aspect_ratio", self.shape_tol), ("centroid_z_m", self.drift_tol * self.length_scale)):
+            change = abs(new.get(key, np.nan) - old.get(key, np.nan))
+            if rate > 0.0 and np.isfinite(change) and not change < rate * new["dt_s"]:
                 return False
         if self.multiplier_tol <= 0.0:
             return True
@@ -271,7 +268,7 @@ class MultiplierRunawayStop(StopObserver):
             return 0.0
         if g_old * g_new < 0.0:  # through the pole: the integrator stepped over the singular point
             return math.inf
-        return float(np.log(abs(g_new / g_old)) / np.log(t_new / t_old))
+        return math.log(abs(g_new / g_old)) / math.log(t_new / t_old)
 
     @staticmethod
     def _growth(order: float) -> str:
