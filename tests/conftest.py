@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+
 import matplotlib
 import numpy as np
 import pytest
@@ -92,3 +94,13 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """The checks marked ``long`` first (stable otherwise): with pytest-xdist a long check that started last would
     leave the other worker idle."""
     items.sort(key=lambda item: item.get_closest_marker("long") is None)
+
+
+@contextlib.contextmanager
+def threads_cluster(scheduler=None, workers=None):
+    """An in-process cluster in place of ``open_client``: no worker processes to start, and patches reach tasks."""
+    from distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
+    with cluster, Client(cluster) as client:
+        yield client

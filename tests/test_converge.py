@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import json
 import math
@@ -10,6 +9,7 @@ import shutil
 
 import numpy as np
 import pytest
+from conftest import threads_cluster
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -139,16 +139,6 @@ COLUMNS = ["key", "b=2e-06", "b=1.5e-06", "extrapolated", "order", "note"]
 def table(out):
     with open(out / "convergence.csv") as f:
         return {row["key"]: row for row in csv.DictReader(f)}
-
-
-@contextlib.contextmanager
-def threads_cluster(scheduler=None, workers=None):
-    """An in-process cluster in place of ``open_client``: no worker processes to start, and patches reach tasks."""
-    from distributed import Client, LocalCluster
-
-    cluster = LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None)
-    with cluster, Client(cluster) as client:
-        yield client
 
 
 @pytest.fixture(scope="module")

@@ -5,12 +5,14 @@ from __future__ import annotations
 import json
 
 import pytest
+from conftest import threads_cluster
 
 from electrovesicle import load_preset
 from electrovesicle.cli import main
 from electrovesicle.model.parameters import ConfigError
 from electrovesicle.studies.comparison import ramp_table, run_table
-from electrovesicle.studies.reproduce import _columns_of, _config, reproduce, target_names
+from electrovesicle.studies.reproduce import reproduce, target_names
+from electrovesicle.studies.reproduce_jobs import columns_of, target_config
 from electrovesicle.studies.targets import EV, TARGETS
 
 ISSUE_TARGETS = ["fig3", "fig4", "fig5", "fig6", "fig8", "fig9", "fig10", "fig12", "mesh-study", "all"]
@@ -56,8 +58,8 @@ def test_ramp_table_counts_matching_classes_per_mesh():
 
 def test_converged_column_drops_the_mesh_and_the_pinned_steps_keeps_b_and_closes_the_leaks():
     target = TARGETS["fig8"]
-    paper = _config(target, (), quick=False, model="paper")
-    converged = _config(target, (), quick=False, model="paper", converged=True)
+    paper = target_config(target, (), quick=False, model="paper")
+    converged = target_config(target, (), quick=False, model="paper", converged=True)
     assert paper.mesh.kind == "graded" and converged.mesh.kind == "adaptive"
     assert converged.phase_field.b == paper.phase_field.b == 1.3e-6
     assert converged.h_interface == pytest.approx(1.3e-6 / 6)
@@ -68,10 +70,10 @@ def test_converged_column_drops_the_mesh_and_the_pinned_steps_keeps_b_and_closes
         "localized",
         "symmetric",
     )
-    assert _columns_of(TARGETS["mesh-study"], "both") == (True, False)  # the mesh study is of the paper's meshes
+    assert columns_of(TARGETS["mesh-study"], "both") == (True, False)  # the mesh study is of the paper's meshes
     field = TARGETS["fig4"]  # pins dt0 = 1 s, dt_min = 1 ms on the paper mesh; the converged column steps by default
-    pinned = _config(field, (), quick=True, model="paper")
-    free = _config(field, (), quick=True, model="paper", converged=True)
+    pinned = target_config(field, (), quick=True, model="paper")
+    free = target_config(field, (), quick=True, model="paper", converged=True)
     assert (pinned.time.dt0, pinned.time.dt_min) == (1.0, 1e-3)
     assert (free.time.dt0, free.time.dt_min) == (
         load_preset("cell-case2").time.dt0,
@@ -156,3 +158,30 @@ def test_quick_ramp_target_in_maxwell_mode(tmp_path):
     assert (out / "fig6" / "fig6.png").is_file()
     config = (out / "fig6" / "ramp" / "01_E0_70000" / "config.toml").read_text()
     assert 'model = "maxwell"' in config
+
+
+def test_jobs_on_a_cluster_write_the_same_tables(tmp_path, monkeypatch):
+    """Every column and variant as its own job on a cluster (here in-process): the same runs and tables as one after the
+    other, and the wall time is then the runs' own solver time."""
+    import electrovesicle.studies.cluster as cluster_module
+
+    monkeypatch.setattr(cluster_module, "open_client", threads_cluster)
+    (alone,) = reproduce("fig12", tmp_path / "alone", quick=True, mesh="paper")
+    (together,) = reproduce("fig12", tmp_path / "together", quick=True, mesh="paper", workers=1)
+    rows = [[line for line in r.table.splitlines() if not line.startswith("Wall time")] for r in (alone, together)]
+    assert rows[0] == rows[1]
+    assert "on a Dask cluster: the runs' own solver wall time" in together.table
+    runs = [
+        tmp_path / "together" / "fig12" / "runs" / variant for variant in ("e11_0", "e11_2.5e-11_C_m", "e11_1e-10_C_m")
+    ]
+    walls = [json.loads((folder / "summary.json").read_text())["wall_time_s"] for folder in runs]
+    assert together.wall_time_s == round(sum(walls))
+
+
+def test_cluster_arguments_are_checked_before_anything_is_written(tmp_path, capsys):
+    out = tmp_path / "rep"
+    assert main(["reproduce", "fig3", "--quick", "--out", str(out), "--workers", "0"]) == 2
+    assert main(["reproduce", "fig3", "--quick", "--out", str(out), "--workers", "2", "--scheduler", "tcp://x:1"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 2 and "--workers 0: must be at least 1" in err[0] and "--scheduler" in err[1]
+    assert not out.exists()

@@ -66,6 +66,10 @@ def _parser() -> argparse.ArgumentParser:
         default="both",
         help="run each target on the paper's mesh and on the converged adaptive mesh (both), or on one of them",
     )
+    rep.add_argument(
+        "--workers", type=int, default=None, help="run every column and variant at once on this many local workers"
+    )
+    rep.add_argument("--scheduler", default=None, metavar="ADDRESS", help="or on an existing Dask scheduler")
     sweep = sub.add_parser("sweep", help="run a grid of runs or ramps on a Dask cluster")
     sweep.add_argument("spec", help="sweep spec FILE.toml (base, mode, [set], [grid], [ramp])")
     sweep.add_argument("--out", default=None, help="sweep folder (default runs/<spec name>)")
@@ -163,6 +167,8 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         model=args.model,
         mesh=args.mesh,
+        scheduler=args.scheduler,
+        workers=args.workers,
     )
     for r in results:
         print(json.dumps({"target": r.name, "wall_time_s": round(r.wall_time_s, 1), "failed": r.failed}))

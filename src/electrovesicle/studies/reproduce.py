@@ -14,33 +14,20 @@ membrane's flexoelectric stress, docs/model.md §12.9, and F_dm, F_fm, F_de read
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import shutil
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from ..io.montage import save_contour_overlay, save_montage
 from ..io.output import atomic_write_text, prepare_run_dir, write_json_atomic
-from ..io.results import load_run
-from ..model.config_io import apply_overrides
-from ..model.parameters import Config, ConfigError
-from ..model.presets import PRESETS
+from ..model.parameters import ConfigError
 from ..observe.observers import COLLAPSE_REASON
-from ..simulation.run import run
 from .comparison import COLUMNS, ramp_table, run_table
-from .ramp import NOT_RUN, run_ramp
-from .targets import (
-    CONVERGED_DROPS,
-    CONVERGED_SETUP,
-    PAPER_SETUP,
-    QUICK_CONVERGED,
-    QUICK_MESH_STUDY,
-    QUICK_OVERRIDES,
-    TARGETS,
-    Target,
-)
+from .reproduce_jobs import Column, levels_of, run_jobs, target_columns
+from .targets import TARGETS, Target
 
 __all__ = ["MESH_CHOICES", "TargetResult", "reproduce", "target_names"]
 
@@ -65,121 +52,22 @@ MESH_CHOICES = ("both", "paper", "converged")
 """``mesh`` of :func:`reproduce`: both columns, or only the paper's mesh, or only the converged adaptive mesh."""
 
 
-@dataclass
-class _Column:
-    """One mesh column of a target: the summaries and folders of its runs (one per level or variant)."""
-
-    summaries: list[dict[str, Any]]
-    folders: list[Path]
-    failed: bool
-    solver_wall_s: float
-
-
-def _config(
-    target: Target,
-    overrides: tuple[str, ...],
-    quick: bool,
-    model: str,
-    quick_mesh: str | None = None,
-    converged: bool = False,
-) -> Config:
-    """The target's config on the paper's setup, or (``converged``) on the adaptive mesh: every mesh key, the volume
-    and area densities and the pinned first and smallest steps dropped, then :data:`CONVERGED_SETUP` added, so the
-    converged column is the package's defaults with the leak-free densities."""
-    extra = [*QUICK_OVERRIDES, *target.quick_overrides] if quick else []
-    if quick_mesh is not None:
-        extra.append(quick_mesh)
-    settings = [*PAPER_SETUP, *target.overrides, *overrides, *extra, f"field.model={model}"]
-    if converged:
-        settings = [s for s in settings if not s.startswith(CONVERGED_DROPS)]
-        settings += [*CONVERGED_SETUP, *(QUICK_CONVERGED if quick else ())]
-    return apply_overrides(PRESETS[target.preset], settings)
-
-
-def _slug(label: str) -> str:
-    keep = "".join(ch if ch.isalnum() or ch in ".-" else "_" for ch in label)
-    return "_".join(part for part in keep.split("_") if part)
-
-
-def _run_once(config: Config, folder: Path, resume: bool, progress: bool) -> dict[str, Any]:
-    record = load_run(folder) if folder.is_dir() else None
-    if resume and record is not None and record.complete and record.status == "finished" and record.summary:
-        return {**record.summary, "_history0": record.history[0] if record.history else {}}
-    started = resume and folder.is_dir() and (folder / "checkpoint.h5").is_file()
-    result = run(config, out=folder, progress=progress, resume=started, overwrite=folder.is_dir() and not started)
-    return {**result.summary, "_history0": result.history[0] if result.history else {}}
-
-
-def _solver_wall(summaries: list[dict[str, Any]]) -> float:
-    """The runs' own solver wall time, s, summed (each carried over its resumes)."""
-    return sum(float(s.get("wall_time_s", 0.0)) for s in summaries)
-
-
-def _ramp_column(
-    target: Target,
-    levels: list[float],
-    out: Path,
-    quick: bool,
-    resume: bool,
-    progress: bool,
-    model: str,
-    converged: bool,
-) -> _Column:
-    ramp_out = out / "ramp"
-    config = _config(target, (), quick, model, converged=converged)
-    ramp_resume = resume and (ramp_out / "ramp.json").is_file()
-    result = run_ramp(config, levels, ramp_out, resume=ramp_resume, overwrite=not ramp_resume, progress=progress)
-    summaries = result.summaries + [{"status": NOT_RUN} for _ in result.not_run]
-    return _Column(summaries, result.run_dirs, result.failed, _solver_wall(result.summaries))
-
-
-def _run_column(
-    target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str, converged: bool
-) -> _Column:
-    summaries, folders = [], []
-    for i, variant in enumerate(target.variants):
-        quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None
-        overrides = () if quick_mesh is not None else variant.overrides
-        folder = out / "runs" / _slug(variant.label)
-        config = _config(target, overrides, quick, model, quick_mesh, converged=converged)
-        summaries.append(_run_once(config, folder, resume, progress))
-        folders.append(folder)
-    failed = any(str(s.get("status", "")).startswith("failed") for s in summaries)
-    return _Column(summaries, folders, failed, _solver_wall(summaries))
-
-
-def _columns_of(target: Target, mesh: str) -> tuple[bool, bool]:
-    """Whether the paper-mesh and the converged column run (the mesh study is a study of the paper's meshes)."""
-    return mesh in ("both", "paper"), mesh in ("both", "converged") and target.name != "mesh-study"
-
-
-def _reproduce_target(
-    target: Target, out: Path, quick: bool, resume: bool, progress: bool, model: str, mesh: str = "both"
+def _assemble(
+    target: Target, out: Path, quick: bool, mesh: str, columns: list[Column | None]
 ) -> tuple[str, bool, float]:
-    """Run one target on the paper's mesh and/or converged; return its table, whether a run failed, and the runs'
+    """The target's table and figures from its columns; return the table, whether a run failed, and the runs'
     summed solver wall time (s).
 
     The paper-mesh runs live in ``out`` (``ramp/`` or ``runs/``), the converged ones in ``out/converged``. The
     solver wall time is each run's own ``wall_time_s``, which a resumed run carries over from its checkpoint, so
     for a target continued over several invocations it is the total, not this invocation's.
     """
-    want = _columns_of(target, mesh)
-    places = (out, out / "converged")
     if target.kind == "ramp":
-        levels = [target.levels[0], target.levels[-1]] if quick else list(target.levels)
-        classes = [target.level_classes[0], target.level_classes[-1]] if quick else list(target.level_classes)
-        columns = [
-            _ramp_column(target, levels, place, quick, resume, progress, model, converged) if run_it else None
-            for place, run_it, converged in zip(places, want, (False, True), strict=True)
-        ]
+        levels, classes = levels_of(target, quick)
         labels = [f"{E0 / 1e3:g} kV/m" for E0 in levels]
         paper, converged = (c.summaries if c else None for c in columns)
         table = ramp_table(target, levels, paper, classes, converged)
     else:
-        columns = [
-            _run_column(target, place, quick, resume, progress, model, converged) if run_it else None
-            for place, run_it, converged in zip(places, want, (False, True), strict=True)
-        ]
         labels = [variant.label for variant in target.variants]
         table = run_table(target, *(c.summaries if c else None for c in columns))
     _figures(target, out, labels, columns)
@@ -187,7 +75,7 @@ def _reproduce_target(
     return table, failed, sum(c.solver_wall_s for c in columns if c is not None)
 
 
-def _panel_shape(column: _Column | None, k: int) -> str:
+def _panel_shape(column: Column | None, k: int) -> str:
     """A run's class for a figure title, marked when its profile collapsed ("-": not run)."""
     if column is None or k >= len(column.summaries) or "shape_class" not in column.summaries[k]:
         return "-"
@@ -196,7 +84,7 @@ def _panel_shape(column: _Column | None, k: int) -> str:
     return f"{summary['shape_class']}{' (collapsed)' if collapsed else ''}"
 
 
-def _figures(target: Target, out: Path, labels: list[str], columns: list[_Column | None]) -> None:
+def _figures(target: Target, out: Path, labels: list[str], columns: list[Column | None]) -> None:
     """``<target>.png``: the C = 0 contours of both columns per level or run; ``<target>_maps*.png``: C and phi maps;
     ``<target>_histories.png``: the paper's panels (b)-(g) of the first run on the paper mesh."""
     folders: list[list[Path | None]] = [list(c.folders) if c else [] for c in columns]
@@ -219,16 +107,28 @@ def reproduce(
     progress: bool = False,
     model: str = "paper",
     mesh: str = "both",
+    scheduler: str | None = None,
+    workers: int | None = None,
 ) -> list[TargetResult]:
     """Run one target (or ``all``) into ``out`` and write the comparison tables.
+
+    Without ``scheduler`` or ``workers`` the targets run one after the other in this process, each table written when
+    its target ends, with its wall time. With either, every independent job of every target (a ramp column, a
+    variant's run in a column) runs at once on a Dask cluster, one per worker process, and each table then gives the
+    runs' own solver wall time; ``DIR/comparison.md`` of ``all`` adds the invocation's wall time.
 
     Args:
         model: ``field.model`` of every run ("paper" or "maxwell").
         mesh: "both" (the paper's mesh and the converged adaptive mesh), "paper" or "converged".
+        scheduler: address of a running Dask scheduler (e.g. ``tcp://host:8786``).
+        workers: worker processes of a local Dask cluster (not with ``scheduler``).
 
     Raises:
-        ConfigError: unknown target, model or mesh, or a non-empty ``out`` without ``overwrite``/``resume``.
+        ConfigError: unknown target, model or mesh, a non-empty ``out`` without ``overwrite``/``resume``, a bad
+            cluster argument or an unreachable scheduler.
     """
+    from .cluster import check_cluster_args, open_client
+
     if name not in target_names():
         raise ConfigError(f"reproduce: unknown target {name!r}; allowed: {', '.join(target_names())}")
     if model not in ("paper", "maxwell"):
@@ -237,41 +137,78 @@ def reproduce(
         raise ConfigError(f"reproduce: mesh = {mesh!r}; allowed: {', '.join(MESH_CHOICES)}")
     if overwrite and resume:
         raise ConfigError("--resume and --overwrite exclude each other")
+    check_cluster_args(scheduler, workers)
+    on_cluster = scheduler is not None or workers is not None
     out = Path(out)
-    if not resume:
-        prepare_run_dir(out, overwrite=overwrite)
-    out.mkdir(parents=True, exist_ok=True)
-    names = list(TARGETS) if name == "all" else [name]
-    results = []
-    for target_name in names:
-        target, folder = TARGETS[target_name], out / target_name
-        table_path = folder / "comparison.md"
-        if resume and table_path.is_file():
-            text = table_path.read_text()
-            results.append(TargetResult(target_name, _wall_from(text), text, folder, "FAILED" in text))
-            continue
-        folder.mkdir(parents=True, exist_ok=True)
-        start = time.perf_counter()
-        table, failed, solver_wall = _reproduce_target(target, folder, quick, resume, progress, model, mesh)
-        wall = time.perf_counter() - start
-        mode = "quick (coarse meshes, 20 s of flow per run)" if quick else "full resolution"
-        mode += f", meshes: {mesh}"
-        if model != "paper":
-            mode += f", field.model = {model}"
-        text = f"## {target.name}: {target.title}\n\n{table}\nWall time: {wall:.0f} s ({mode}).\n"
-        if resume and solver_wall > wall:  # runs continued from checkpoints of earlier invocations
-            text += f"Resumed: the runs' solver wall time over every invocation is {solver_wall:.0f} s.\n"
-            wall = float(round(solver_wall))  # as _wall_from reads it back: every invocation reports the same
-        if failed:
-            text += "\n**FAILED**: at least one run stopped with a failure (see its summary.json).\n"
-        atomic_write_text(table_path, text)
-        results.append(TargetResult(target_name, wall, text, folder, failed))
-        log.info("%s done in %.0f s", target_name, wall)
+    invocation = time.perf_counter()
+    with contextlib.ExitStack() as stack:
+        client = stack.enter_context(open_client(scheduler)) if scheduler is not None else None  # connect first
+        if not resume:
+            prepare_run_dir(out, overwrite=overwrite)
+        out.mkdir(parents=True, exist_ok=True)
+        names = list(TARGETS) if name == "all" else [name]
+        done: dict[str, TargetResult] = {}
+        for target_name in names:
+            table_path = out / target_name / "comparison.md"
+            if resume and table_path.is_file():
+                text = table_path.read_text()
+                wall = _wall_from(text)
+                done[target_name] = TargetResult(target_name, wall, text, out / target_name, "FAILED" in text)
+        pending = [TARGETS[n] for n in names if n not in done]
+        for target in pending:
+            (out / target.name).mkdir(parents=True, exist_ok=True)
+        if on_cluster and pending:
+            if client is None:
+                client = stack.enter_context(open_client(None, workers))
+            results = run_jobs(pending, out, quick, resume, progress, model, mesh, client)
+            for target in pending:
+                columns = target_columns(target, mesh, results)
+                done[target.name] = _finish(target, out, quick, resume, model, mesh, columns, wall=None)
+        for target in [] if on_cluster else pending:
+            start = time.perf_counter()
+            results = run_jobs([target], out, quick, resume, progress, model, mesh, None)
+            columns = target_columns(target, mesh, results)
+            done[target.name] = _finish(target, out, quick, resume, model, mesh, columns, time.perf_counter() - start)
+    results_in_order = [done[n] for n in names]
     if name == "all":
-        index = "# Reproduction of the paper's results\n\n" + "\n".join(r.table for r in results)
+        index = "# Reproduction of the paper's results\n\n" + "\n".join(r.table for r in results_in_order)
+        if on_cluster:
+            index += f"\nInvocation wall time: {time.perf_counter() - invocation:.0f} s (the jobs on a Dask cluster).\n"
         atomic_write_text(out / "comparison.md", index)
-        write_json_atomic(out / "timings.json", {r.name: round(r.wall_time_s, 1) for r in results})
-    return results
+        write_json_atomic(out / "timings.json", {r.name: round(r.wall_time_s, 1) for r in results_in_order})
+    return results_in_order
+
+
+def _finish(
+    target: Target,
+    out: Path,
+    quick: bool,
+    resume: bool,
+    model: str,
+    mesh: str,
+    columns: list[Column | None],
+    wall: float | None,
+) -> TargetResult:
+    """Write a target's figures and ``comparison.md``; ``wall`` None: its jobs ran on a cluster, so its wall time is
+    the runs' own solver time."""
+    folder = out / target.name
+    table, failed, solver_wall = _assemble(target, folder, quick, mesh, columns)
+    mode = "quick (coarse meshes, 20 s of flow per run)" if quick else "full resolution"
+    mode += f", meshes: {mesh}"
+    if model != "paper":
+        mode += f", field.model = {model}"
+    if wall is None:
+        wall = float(round(solver_wall))
+        mode += "; on a Dask cluster: the runs' own solver wall time"
+    text = f"## {target.name}: {target.title}\n\n{table}\nWall time: {wall:.0f} s ({mode}).\n"
+    if resume and solver_wall > wall:  # runs continued from checkpoints of earlier invocations
+        text += f"Resumed: the runs' solver wall time over every invocation is {solver_wall:.0f} s.\n"
+        wall = float(round(solver_wall))  # as _wall_from reads it back: every invocation reports the same
+    if failed:
+        text += "\n**FAILED**: at least one run stopped with a failure (see its summary.json).\n"
+    atomic_write_text(folder / "comparison.md", text)
+    log.info("%s done in %.0f s", target.name, wall)
+    return TargetResult(target.name, wall, text, folder, failed)
 
 
 def _wall_from(text: str) -> float:

@@ -1,0 +1,218 @@
+"""The runs of a reproduction target, as independent jobs: a ramp's whole column (its levels follow each other), or
+one variant's run in one column (the paper's mesh, or the converged adaptive mesh).
+
+:func:`run_jobs` runs them one after the other in this process, or all at once on a Dask cluster; a job in a folder
+that holds its finished runs reads them back (``resume``), and one interrupted continues from its checkpoints.
+"""
+
+from __future__ import annotations
+
+import logging
+import uuid
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..io.results import load_run
+from ..model.config_io import apply_overrides
+from ..model.parameters import Config
+from ..model.presets import PRESETS
+from ..simulation.run import run
+from .ramp import NOT_RUN, run_ramp
+from .sweep_point import single_thread
+from .targets import (
+    CONVERGED_DROPS,
+    CONVERGED_SETUP,
+    PAPER_SETUP,
+    QUICK_CONVERGED,
+    QUICK_MESH_STUDY,
+    QUICK_OVERRIDES,
+    TARGETS,
+    Target,
+)
+
+__all__ = ["Column", "Job", "columns_of", "jobs_of", "levels_of", "run_jobs", "target_columns", "target_config"]
+
+log = logging.getLogger(__name__)
+
+
+@dataclass
+class Column:
+    """One mesh column of a target: the summaries and folders of its runs (one per level or variant)."""
+
+    summaries: list[dict[str, Any]]
+    folders: list[Path]
+    failed: bool
+    solver_wall_s: float
+
+
+def target_config(
+    target: Target,
+    overrides: tuple[str, ...],
+    quick: bool,
+    model: str,
+    quick_mesh: str | None = None,
+    converged: bool = False,
+) -> Config:
+    """The target's config on the paper's setup, or (``converged``) on the adaptive mesh: every mesh key, the volume
+    and area densities and the pinned first and smallest steps dropped, then :data:`CONVERGED_SETUP` added, so the
+    converged column is the package's defaults with the leak-free densities."""
+    extra = [*QUICK_OVERRIDES, *target.quick_overrides] if quick else []
+    if quick_mesh is not None:
+        extra.append(quick_mesh)
+    settings = [*PAPER_SETUP, *target.overrides, *overrides, *extra, f"field.model={model}"]
+    if converged:
+        settings = [s for s in settings if not s.startswith(CONVERGED_DROPS)]
+        settings += [*CONVERGED_SETUP, *(QUICK_CONVERGED if quick else ())]
+    return apply_overrides(PRESETS[target.preset], settings)
+
+
+def _slug(label: str) -> str:
+    keep = "".join(ch if ch.isalnum() or ch in ".-" else "_" for ch in label)
+    return "_".join(part for part in keep.split("_") if part)
+
+
+def _run_once(config: Config, folder: Path, resume: bool, progress: bool) -> dict[str, Any]:
+    record = load_run(folder) if folder.is_dir() else None
+    if resume and record is not None and record.complete and record.status == "finished" and record.summary:
+        return {**record.summary, "_history0": record.history[0] if record.history else {}}
+    started = resume and folder.is_dir() and (folder / "checkpoint.h5").is_file()
+    result = run(config, out=folder, progress=progress, resume=started, overwrite=folder.is_dir() and not started)
+    return {**result.summary, "_history0": result.history[0] if result.history else {}}
+
+
+def _solver_wall(summaries: list[dict[str, Any]]) -> float:
+    """The runs' own solver wall time, s, summed (each carried over its resumes)."""
+    return sum(float(s.get("wall_time_s", 0.0)) for s in summaries)
+
+
+def _ramp_column(
+    target: Target,
+    levels: list[float],
+    out: Path,
+    quick: bool,
+    resume: bool,
+    progress: bool,
+    model: str,
+    converged: bool,
+) -> Column:
+    ramp_out = out / "ramp"
+    config = target_config(target, (), quick, model, converged=converged)
+    ramp_resume = resume and (ramp_out / "ramp.json").is_file()
+    result = run_ramp(config, levels, ramp_out, resume=ramp_resume, overwrite=not ramp_resume, progress=progress)
+    summaries = result.summaries + [{"status": NOT_RUN} for _ in result.not_run]
+    return Column(summaries, result.run_dirs, result.failed, _solver_wall(result.summaries))
+
+
+def _variant_run(
+    target: Target, i: int, out: Path, quick: bool, resume: bool, progress: bool, model: str, converged: bool
+) -> Column:
+    """The run of variant ``i`` of a "run" target in one column, as a one-run column."""
+    quick_mesh = QUICK_MESH_STUDY[i] if quick and target.name == "mesh-study" else None
+    overrides = () if quick_mesh is not None else target.variants[i].overrides
+    folder = out / "runs" / _slug(target.variants[i].label)
+    config = target_config(target, overrides, quick, model, quick_mesh, converged=converged)
+    summary = _run_once(config, folder, resume, progress)
+    failed = str(summary.get("status", "")).startswith("failed")
+    return Column([summary], [folder], failed, _solver_wall([summary]))
+
+
+def _merged(parts: list[Column]) -> Column:
+    """The variants' one-run columns as one column, in variant order."""
+    summaries = [s for part in parts for s in part.summaries]
+    folders = [f for part in parts for f in part.folders]
+    return Column(summaries, folders, any(p.failed for p in parts), sum(p.solver_wall_s for p in parts))
+
+
+def columns_of(target: Target, mesh: str) -> tuple[bool, bool]:
+    """Whether the paper-mesh and the converged column run (the mesh study is a study of the paper's meshes)."""
+    return mesh in ("both", "paper"), mesh in ("both", "converged") and target.name != "mesh-study"
+
+
+@dataclass(frozen=True)
+class Job:
+    """An independent piece of a target: a ramp's whole column (its levels follow each other), or one variant's run
+    in one column. ``reproduce`` with a cluster runs the jobs of every target at once."""
+
+    target: str
+    converged: bool
+    variant: int | None = None  # None: the ramp column
+
+    @property
+    def label(self) -> str:
+        """E.g. ``fig12 converged variant 2`` or ``fig10 paper-mesh ramp``."""
+        part = "ramp" if self.variant is None else f"variant {self.variant}"
+        return f"{self.target} {'converged' if self.converged else 'paper-mesh'} {part}"
+
+
+def jobs_of(target: Target, mesh: str) -> list[Job]:
+    jobs = []
+    for converged, wanted in zip((False, True), columns_of(target, mesh), strict=True):
+        if not wanted:
+            continue
+        variants = [None] if target.kind == "ramp" else list(range(len(target.variants)))
+        jobs += [Job(target.name, converged, i) for i in variants]
+    return jobs
+
+
+def levels_of(target: Target, quick: bool) -> tuple[list[float], list[str | None]]:
+    """A ramp target's levels (V/m) and the paper's class of each (``--quick``: the first and the last)."""
+    if quick:
+        return [target.levels[0], target.levels[-1]], [target.level_classes[0], target.level_classes[-1]]
+    return list(target.levels), list(target.level_classes)
+
+
+def _run_job(job: Job, folder: Path, quick: bool, resume: bool, progress: bool, model: str) -> Column:
+    """Run one job of the target in ``folder`` (paper-mesh runs in it, converged ones in ``folder/converged``)."""
+    target = TARGETS[job.target]
+    place = folder / "converged" if job.converged else folder
+    if job.variant is None:
+        levels, _ = levels_of(target, quick)
+        return _ramp_column(target, levels, place, quick, resume, progress, model, job.converged)
+    return _variant_run(target, job.variant, place, quick, resume, progress, model, job.converged)
+
+
+def _run_job_on_worker(job: Job, folder: str, quick: bool, resume: bool, model: str) -> Column:
+    """:func:`_run_job` as a Dask task: one thread, no progress bar."""
+    single_thread()
+    return _run_job(job, Path(folder), quick, resume, False, model)
+
+
+def target_columns(target: Target, mesh: str, results: dict[Job, Column]) -> list[Column | None]:
+    """The paper-mesh and converged columns of a target from its jobs' results (None: the column was not run)."""
+    columns: list[Column | None] = []
+    for converged, wanted in zip((False, True), columns_of(target, mesh), strict=True):
+        parts = [column for job, column in results.items() if job.target == target.name and job.converged == converged]
+        columns.append(_merged(parts) if wanted else None)
+    return columns
+
+
+def run_jobs(
+    pending: list[Target], out: Path, quick: bool, resume: bool, progress: bool, model: str, mesh: str, client: Any
+) -> dict[Job, Column]:
+    """Every job of the pending targets: one after the other here, or (``client``) at once on the cluster."""
+    jobs = [job for target in pending for job in jobs_of(target, mesh)]
+    if client is None:
+        return {job: _run_job(job, out / job.target, quick, resume, progress, model) for job in jobs}
+    from distributed import as_completed
+
+    token = uuid.uuid4().hex[:12]  # a shared scheduler merges tasks of equal keys
+    futures = {
+        client.submit(
+            _run_job_on_worker,
+            job,
+            str(out / job.target),
+            quick,
+            resume,
+            model,
+            key=f"{job.label}-{token}".replace(" ", "-"),
+            pure=False,
+        ): job
+        for job in jobs
+    }
+    results = {}
+    for future in as_completed(futures):
+        job = futures[future]
+        results[job] = future.result()
+        log.info("reproduce: %s done (%d of %d)", job.label, len(results), len(jobs))
+    return {job: results[job] for job in jobs}
