@@ -185,3 +185,15 @@ def test_cluster_arguments_are_checked_before_anything_is_written(tmp_path, caps
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 2 and "--workers 0: must be at least 1" in err[0] and "--scheduler" in err[1]
     assert not out.exists()
+
+
+@pytest.mark.slow
+def test_jobs_on_local_worker_processes(tmp_path):
+    """The jobs pickled to two worker processes of a local cluster and back: both columns of a target, with figures."""
+    out = tmp_path / "rep"
+    assert main(["reproduce", "fig3", "--quick", "--out", str(out), "--workers", "2", "--no-progress"]) == 0
+    table = (out / "fig3" / "comparison.md").read_text()
+    assert "on a Dask cluster" in table and "- converged: adaptive mesh" in table
+    assert (out / "fig3" / "runs" / "Case_I" / "summary.json").is_file()
+    assert (out / "fig3" / "converged" / "runs" / "Case_I" / "summary.json").is_file()
+    assert (out / "fig3" / "fig3.png").stat().st_size > 1000
