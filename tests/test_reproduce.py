@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import logging
 
 import pytest
 from conftest import threads_cluster
@@ -12,7 +13,7 @@ from electrovesicle.cli import main
 from electrovesicle.model.parameters import ConfigError
 from electrovesicle.studies.comparison import ramp_table, run_table
 from electrovesicle.studies.reproduce import reproduce, target_names
-from electrovesicle.studies.reproduce_jobs import columns_of, target_config
+from electrovesicle.studies.reproduce_jobs import target_config, wanted_columns
 from electrovesicle.studies.targets import EV, TARGETS
 
 ISSUE_TARGETS = ["fig3", "fig4", "fig5", "fig6", "fig8", "fig9", "fig10", "fig12", "mesh-study", "all"]
@@ -70,7 +71,7 @@ def test_converged_column_drops_the_mesh_and_the_pinned_steps_keeps_b_and_closes
         "localized",
         "symmetric",
     )
-    assert columns_of(TARGETS["mesh-study"], "both") == (True, False)  # the mesh study is of the paper's meshes
+    assert wanted_columns(TARGETS["mesh-study"], "both") == (True, False)  # the mesh study is of the paper's meshes
     field = TARGETS["fig4"]  # pins dt0 = 1 s, dt_min = 1 ms on the paper mesh; the converged column steps by default
     pinned = target_config(field, (), quick=True, model="paper")
     free = target_config(field, (), quick=True, model="paper", converged=True)
@@ -160,9 +161,10 @@ def test_quick_ramp_target_in_maxwell_mode(tmp_path):
     assert 'model = "maxwell"' in config
 
 
+@pytest.mark.slow
 def test_jobs_on_a_cluster_write_the_same_tables(tmp_path, monkeypatch):
-    """Every column and variant as its own job on a cluster (here in-process): the same runs and tables as one after the
-    other, and the wall time is then the runs' own solver time."""
+    """Every variant's run as its own job on a cluster (here in-process): the same rows as one after the other, and
+    the wall time is then the runs' own solver time."""
     import electrovesicle.studies.cluster as cluster_module
 
     monkeypatch.setattr(cluster_module, "open_client", threads_cluster)
@@ -171,11 +173,62 @@ def test_jobs_on_a_cluster_write_the_same_tables(tmp_path, monkeypatch):
     rows = [[line for line in r.table.splitlines() if not line.startswith("Wall time")] for r in (alone, together)]
     assert rows[0] == rows[1]
     assert "on a Dask cluster: the runs' own solver wall time" in together.table
-    runs = [
-        tmp_path / "together" / "fig12" / "runs" / variant for variant in ("e11_0", "e11_2.5e-11_C_m", "e11_1e-10_C_m")
-    ]
-    walls = [json.loads((folder / "summary.json").read_text())["wall_time_s"] for folder in runs]
-    assert together.wall_time_s == round(sum(walls))
+    runs = tmp_path / "together" / "fig12" / "runs"
+    walls = [json.loads((folder / "summary.json").read_text())["wall_time_s"] for folder in sorted(runs.iterdir())]
+    assert len(walls) == 3 and together.wall_time_s == round(sum(walls))
+
+
+def _recording_threads(monkeypatch) -> list[str]:
+    """Swap in the in-process cluster and record the thread each job runs on."""
+    import threading
+
+    import electrovesicle.studies.cluster as cluster_module
+    import electrovesicle.studies.reproduce_jobs as jobs_module
+
+    monkeypatch.setattr(cluster_module, "open_client", threads_cluster)
+    threads: list[str] = []
+    run_job = jobs_module._run_job
+
+    def recorded(*args, **kwargs):
+        threads.append(threading.current_thread().name)
+        return run_job(*args, **kwargs)
+
+    monkeypatch.setattr(jobs_module, "_run_job", recorded)
+    return threads
+
+
+def test_cluster_jobs_run_on_the_workers_and_a_resume_reads_them_back(tmp_path, monkeypatch):
+    threads = _recording_threads(monkeypatch)
+    out = tmp_path / "rep"
+    (first,) = reproduce("fig3", out, quick=True, mesh="paper", workers=1)
+    assert len(threads) == 1 and threads[0] != "MainThread"
+    assert "on a Dask cluster" in first.table and not first.failed
+    summary = out / "fig3" / "runs" / "Case_I" / "summary.json"
+    stamp = summary.stat().st_mtime_ns
+    (out / "fig3" / "comparison.md").unlink()  # as if interrupted after the run, before the table
+    (again,) = reproduce("fig3", out, quick=True, mesh="paper", resume=True, workers=1)
+    assert summary.stat().st_mtime_ns == stamp and again.table == first.table  # read back, not rerun
+    assert "Resumed:" not in again.table
+
+
+def test_a_job_that_raises_fails_its_column_and_keeps_the_others(tmp_path, monkeypatch):
+    import electrovesicle.studies.reproduce_jobs as jobs_module
+
+    threads = _recording_threads(monkeypatch)
+    run_job = jobs_module._run_job
+
+    def converged_dies(job, *args):
+        if job.converged:
+            raise RuntimeError("worker lost")
+        return run_job(job, *args)
+
+    monkeypatch.setattr(jobs_module, "_run_job", converged_dies)
+    (result,) = reproduce("fig3", tmp_path / "rep", quick=True, workers=1)
+    assert len(threads) == 1 and threads[0] != "MainThread"  # the paper-mesh job, on a worker
+    assert result.failed and "**FAILED**" in result.table
+    assert "failed: error: RuntimeError: worker lost" in result.table
+    assert (tmp_path / "rep" / "fig3" / "runs" / "Case_I" / "summary.json").is_file()  # the paper-mesh column ran
+    assert "| Case I | paper mesh |" in result.table
 
 
 def test_cluster_arguments_are_checked_before_anything_is_written(tmp_path, capsys):
@@ -188,11 +241,13 @@ def test_cluster_arguments_are_checked_before_anything_is_written(tmp_path, caps
 
 
 @pytest.mark.slow
-def test_jobs_on_local_worker_processes(tmp_path):
+def test_jobs_on_local_worker_processes(tmp_path, caplog):
     """The jobs pickled to two worker processes of a local cluster and back: both columns of a target, with figures."""
     out = tmp_path / "rep"
-    assert main(["reproduce", "fig3", "--quick", "--out", str(out), "--workers", "2", "--no-progress"]) == 0
-    table = (out / "fig3" / "comparison.md").read_text()
+    with caplog.at_level(logging.INFO, logger="electrovesicle.studies.reproduce_jobs"):
+        (result,) = reproduce("fig3", out, quick=True, workers=2)
+    assert "fig3 converged variant 0 done" in caplog.text and "(2 of 2)" in caplog.text
+    table = result.table
     assert "on a Dask cluster" in table and "- converged: adaptive mesh" in table
     assert (out / "fig3" / "runs" / "Case_I" / "summary.json").is_file()
     assert (out / "fig3" / "converged" / "runs" / "Case_I" / "summary.json").is_file()

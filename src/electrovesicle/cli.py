@@ -157,6 +157,11 @@ def _cmd_ramp(args: argparse.Namespace) -> int:
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .studies.reproduce import reproduce
 
+    if (args.workers is not None or args.scheduler is not None) and args.verbose < 2:
+        import distributed  # Dask logs every worker's start and stop at INFO
+
+        logging.getLogger(distributed.__name__).setLevel(logging.WARNING)
+
     out = Path(args.out) if args.out else Path("runs") / "reproduce"
     results = reproduce(
         args.target,

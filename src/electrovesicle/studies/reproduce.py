@@ -7,9 +7,11 @@ and ``<target>_maps_converged.png`` (C maps, C = +1 red, C = -1 blue, and phi ma
 (the paper / ours on the paper's mesh / ours converged, each mesh named, and the wall time). ``all`` runs
 every target and writes ``DIR/comparison.md`` (every table) and ``DIR/timings.json``.
 A target whose ``comparison.md`` exists is skipped on ``resume``; an interrupted one continues from its
-checkpoints. The paper's values and classes live in :mod:`electrovesicle.studies.targets`. ``model = "maxwell"``
-reruns the same setups with ``field.model = "maxwell"`` (the cross-model comparison; e11 then acts through the
-membrane's flexoelectric stress, docs/model.md §12.9, and F_dm, F_fm, F_de read 0).
+checkpoints. With ``workers`` or ``scheduler`` every ramp column and every variant's run in each column is a job
+on a Dask cluster, all submitted at once (:mod:`electrovesicle.studies.reproduce_jobs`). The paper's values and
+classes live in :mod:`electrovesicle.studies.targets`. ``model = "maxwell"`` reruns the same setups with
+``field.model = "maxwell"`` (the cross-model comparison; e11 then acts through the membrane's flexoelectric stress,
+docs/model.md §12.9, and F_dm, F_fm, F_de read 0).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from ..io.output import atomic_write_text, prepare_run_dir, write_json_atomic
 from ..model.parameters import ConfigError
 from ..observe.observers import COLLAPSE_REASON
 from .comparison import COLUMNS, ramp_table, run_table
-from .reproduce_jobs import Column, levels_of, run_jobs, target_columns
+from .reproduce_jobs import Column, levels_of, run_jobs
 from .targets import TARGETS, Target
 
 __all__ = ["MESH_CHOICES", "TargetResult", "reproduce", "target_names"]
@@ -127,7 +129,7 @@ def reproduce(
         ConfigError: unknown target, model or mesh, a non-empty ``out`` without ``overwrite``/``resume``, a bad
             cluster argument or an unreachable scheduler.
     """
-    from .cluster import check_cluster_args, open_client
+    from .cluster import check_cluster_args, open_client  # looked up at call time, so tests can swap the cluster
 
     if name not in target_names():
         raise ConfigError(f"reproduce: unknown target {name!r}; allowed: {', '.join(target_names())}")
@@ -140,43 +142,38 @@ def reproduce(
     check_cluster_args(scheduler, workers)
     on_cluster = scheduler is not None or workers is not None
     out = Path(out)
-    invocation = time.perf_counter()
+    names = list(TARGETS) if name == "all" else [name]
+    done: dict[str, TargetResult] = {}
+    for target_name in names:
+        table_path = out / target_name / "comparison.md"
+        if resume and table_path.is_file():
+            text = table_path.read_text()
+            done[target_name] = TargetResult(target_name, _wall_from(text), text, out / target_name, "FAILED" in text)
+    pending = [TARGETS[n] for n in names if n not in done]
+    invocation = mark = time.perf_counter()
+
+    def finish(target: Target, columns: list[Column | None]) -> None:
+        nonlocal mark
+        done[target.name] = _finish(target, out, quick, resume, model, mesh, columns, None if on_cluster else mark)
+        mark = time.perf_counter()
+
     with contextlib.ExitStack() as stack:
         client = stack.enter_context(open_client(scheduler)) if scheduler is not None else None  # connect first
         if not resume:
             prepare_run_dir(out, overwrite=overwrite)
-        out.mkdir(parents=True, exist_ok=True)
-        names = list(TARGETS) if name == "all" else [name]
-        done: dict[str, TargetResult] = {}
-        for target_name in names:
-            table_path = out / target_name / "comparison.md"
-            if resume and table_path.is_file():
-                text = table_path.read_text()
-                wall = _wall_from(text)
-                done[target_name] = TargetResult(target_name, wall, text, out / target_name, "FAILED" in text)
-        pending = [TARGETS[n] for n in names if n not in done]
+        if on_cluster and pending and client is None:
+            client = stack.enter_context(open_client(None, workers))
         for target in pending:
             (out / target.name).mkdir(parents=True, exist_ok=True)
-        if on_cluster and pending:
-            if client is None:
-                client = stack.enter_context(open_client(None, workers))
-            results = run_jobs(pending, out, quick, resume, progress, model, mesh, client)
-            for target in pending:
-                columns = target_columns(target, mesh, results)
-                done[target.name] = _finish(target, out, quick, resume, model, mesh, columns, wall=None)
-        for target in [] if on_cluster else pending:
-            start = time.perf_counter()
-            results = run_jobs([target], out, quick, resume, progress, model, mesh, None)
-            columns = target_columns(target, mesh, results)
-            done[target.name] = _finish(target, out, quick, resume, model, mesh, columns, time.perf_counter() - start)
-    results_in_order = [done[n] for n in names]
+        run_jobs(pending, out, quick, resume, progress, model, mesh, client, finish)
+    results = [done[n] for n in names]
     if name == "all":
-        index = "# Reproduction of the paper's results\n\n" + "\n".join(r.table for r in results_in_order)
-        if on_cluster:
+        index = "# Reproduction of the paper's results\n\n" + "\n".join(r.table for r in results)
+        if on_cluster and pending:
             index += f"\nInvocation wall time: {time.perf_counter() - invocation:.0f} s (the jobs on a Dask cluster).\n"
         atomic_write_text(out / "comparison.md", index)
-        write_json_atomic(out / "timings.json", {r.name: round(r.wall_time_s, 1) for r in results_in_order})
-    return results_in_order
+        write_json_atomic(out / "timings.json", {r.name: round(r.wall_time_s, 1) for r in results})
+    return results
 
 
 def _finish(
@@ -187,21 +184,24 @@ def _finish(
     model: str,
     mesh: str,
     columns: list[Column | None],
-    wall: float | None,
+    started: float | None,
 ) -> TargetResult:
-    """Write a target's figures and ``comparison.md``; ``wall`` None: its jobs ran on a cluster, so its wall time is
-    the runs' own solver time."""
+    """Write a target's figures and ``comparison.md``. Its wall time runs from ``started`` (``time.perf_counter``)
+    to the written figures; ``started`` None: its jobs ran on a cluster, and the wall time is the runs' own solver
+    time."""
     folder = out / target.name
     table, failed, solver_wall = _assemble(target, folder, quick, mesh, columns)
     mode = "quick (coarse meshes, 20 s of flow per run)" if quick else "full resolution"
     mode += f", meshes: {mesh}"
     if model != "paper":
         mode += f", field.model = {model}"
-    if wall is None:
+    if started is None:
         wall = float(round(solver_wall))
         mode += "; on a Dask cluster: the runs' own solver wall time"
+    else:
+        wall = time.perf_counter() - started
     text = f"## {target.name}: {target.title}\n\n{table}\nWall time: {wall:.0f} s ({mode}).\n"
-    if resume and solver_wall > wall:  # runs continued from checkpoints of earlier invocations
+    if started is not None and resume and solver_wall > wall:  # runs continued from earlier invocations' checkpoints
         text += f"Resumed: the runs' solver wall time over every invocation is {solver_wall:.0f} s.\n"
         wall = float(round(solver_wall))  # as _wall_from reads it back: every invocation reports the same
     if failed:

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import uuid
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -31,7 +32,7 @@ from .targets import (
     Target,
 )
 
-__all__ = ["Column", "Job", "columns_of", "jobs_of", "levels_of", "run_jobs", "target_columns", "target_config"]
+__all__ = ["Column", "Job", "jobs_of", "levels_of", "run_jobs", "target_columns", "target_config", "wanted_columns"]
 
 log = logging.getLogger(__name__)
 
@@ -73,6 +74,7 @@ def _slug(label: str) -> str:
 
 
 def _run_once(config: Config, folder: Path, resume: bool, progress: bool) -> dict[str, Any]:
+    """Run ``config`` into ``folder``; on ``resume`` a finished run there is read back, an interrupted one continued."""
     record = load_run(folder) if folder.is_dir() else None
     if resume and record is not None and record.complete and record.status == "finished" and record.summary:
         return {**record.summary, "_history0": record.history[0] if record.history else {}}
@@ -124,7 +126,7 @@ def _merged(parts: list[Column]) -> Column:
     return Column(summaries, folders, any(p.failed for p in parts), sum(p.solver_wall_s for p in parts))
 
 
-def columns_of(target: Target, mesh: str) -> tuple[bool, bool]:
+def wanted_columns(target: Target, mesh: str) -> tuple[bool, bool]:
     """Whether the paper-mesh and the converged column run (the mesh study is a study of the paper's meshes)."""
     return mesh in ("both", "paper"), mesh in ("both", "converged") and target.name != "mesh-study"
 
@@ -146,8 +148,9 @@ class Job:
 
 
 def jobs_of(target: Target, mesh: str) -> list[Job]:
+    """A target's jobs for ``mesh`` ("both", "paper" or "converged"): the paper-mesh column first, variants in order."""
     jobs = []
-    for converged, wanted in zip((False, True), columns_of(target, mesh), strict=True):
+    for converged, wanted in zip((False, True), wanted_columns(target, mesh), strict=True):
         if not wanted:
             continue
         variants = [None] if target.kind == "ramp" else list(range(len(target.variants)))
@@ -178,30 +181,67 @@ def _run_job_on_worker(job: Job, folder: str, quick: bool, resume: bool, model: 
     return _run_job(job, Path(folder), quick, resume, False, model)
 
 
+def _raised(job: Job, quick: bool, error: BaseException) -> Column:
+    """The column of a job that raised (a lost worker, a bug): failed, with the error as its runs' status."""
+    status = f"failed: error: {type(error).__name__}: {error}".replace("\n", " ")
+    target = TARGETS[job.target]
+    count = len(levels_of(target, quick)[0]) if job.variant is None else 1
+    summaries = [{"status": status}] + [{"status": NOT_RUN} for _ in range(count - 1)]
+    return Column(summaries, [], True, 0.0)
+
+
 def target_columns(target: Target, mesh: str, results: dict[Job, Column]) -> list[Column | None]:
     """The paper-mesh and converged columns of a target from its jobs' results (None: the column was not run)."""
     columns: list[Column | None] = []
-    for converged, wanted in zip((False, True), columns_of(target, mesh), strict=True):
+    for converged, wanted in zip((False, True), wanted_columns(target, mesh), strict=True):
         parts = [column for job, column in results.items() if job.target == target.name and job.converged == converged]
         columns.append(_merged(parts) if wanted else None)
     return columns
 
 
 def run_jobs(
-    pending: list[Target], out: Path, quick: bool, resume: bool, progress: bool, model: str, mesh: str, client: Any
-) -> dict[Job, Column]:
-    """Every job of the pending targets: one after the other here, or (``client``) at once on the cluster."""
+    pending: list[Target],
+    out: Path,
+    quick: bool,
+    resume: bool,
+    progress: bool,
+    model: str,
+    mesh: str,
+    client: Any,
+    finish: Callable[[Target, list[Column | None]], None],
+) -> None:
+    """Run every job of the pending targets and call ``finish(target, columns)`` as each target's last job returns.
+
+    Without ``client`` the jobs run one after the other here, target by target; with it they are all submitted at
+    once, and a job that raises (a lost worker, a bug) becomes a failed column instead of ending the others.
+    """
     jobs = [job for target in pending for job in jobs_of(target, mesh)]
+    left = {target.name: len(jobs_of(target, mesh)) for target in pending}
+    results: dict[Job, Column] = {}
+
+    def returned(job: Job, column: Column) -> None:
+        results[job] = column
+        left[job.target] -= 1
+        if not left[job.target]:
+            target = TARGETS[job.target]
+            finish(target, target_columns(target, mesh, {j: results[j] for j in jobs if j in results}))
+
+    for target in pending:
+        if not left[target.name]:  # no column of it runs (the mesh study's converged column)
+            finish(target, target_columns(target, mesh, {}))
     if client is None:
-        return {job: _run_job(job, out / job.target, quick, resume, progress, model) for job in jobs}
+        for job in jobs:
+            returned(job, _run_job(job, out / job.target, quick, resume, progress, model))
+        return
     from distributed import as_completed
 
     token = uuid.uuid4().hex[:12]  # a shared scheduler merges tasks of equal keys
+    where = out.resolve()  # the workers' working directory may not be ours
     futures = {
         client.submit(
             _run_job_on_worker,
             job,
-            str(out / job.target),
+            str(where / job.target),
             quick,
             resume,
             model,
@@ -210,9 +250,12 @@ def run_jobs(
         ): job
         for job in jobs
     }
-    results = {}
     for future in as_completed(futures):
         job = futures[future]
-        results[job] = future.result()
-        log.info("reproduce: %s done (%d of %d)", job.label, len(results), len(jobs))
-    return {job: results[job] for job in jobs}
+        try:
+            column = future.result()
+        except Exception as error:  # one job's failure must not lose the others' tables
+            log.warning("reproduce: %s raised %s: %s", job.label, type(error).__name__, error)
+            column = _raised(job, quick, error)
+        log.info("reproduce: %s done (%d of %d)", job.label, len(results) + 1, len(jobs))
+        returned(job, column)
