@@ -1,4 +1,5 @@
-"""The Dask cluster of a sweep: a local one (processes, one thread each, on 127.0.0.1) or an existing scheduler."""
+"""The Dask cluster of a sweep, a convergence study or a reproduction: a local one (processes, one thread each, on
+127.0.0.1) or an existing scheduler."""
 
 from __future__ import annotations
 
@@ -58,7 +59,7 @@ def open_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         except (OSError, TimeoutError, ValueError) as err:
             raise ConfigError(f"--scheduler {scheduler}: cannot connect ({err})") from None
         with client:
-            log.info("sweep on %s with %d workers", scheduler, len(client.scheduler_info()["workers"]))
+            log.info("Dask scheduler %s with %d workers", scheduler, len(client.scheduler_info()["workers"]))
             yield client
         return
     n = workers or _cores()
@@ -72,5 +73,5 @@ def open_client(scheduler: str | None = None, workers: int | None = None) -> Ite
         silence_logs=logging.ERROR,
     )
     with cluster, Client(cluster) as client:
-        log.info("sweep on a local cluster of %d worker processes (dashboard %s)", n, cluster.dashboard_link)
+        log.info("a local Dask cluster of %d worker processes (dashboard %s)", n, cluster.dashboard_link)
         yield client
