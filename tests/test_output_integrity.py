@@ -50,3 +50,30 @@ def test_unreadable_status_is_reported(tmp_path):
     record = ev.load_run(tmp_path)
     assert not record.complete and record.status == "missing"
     assert any("status.json" in p for p in record.problems)
+
+
+def test_the_run_folder_records_its_environment_per_invocation(finished_run):
+    from importlib import metadata
+
+    (first,) = json.loads((finished_run / "environment.json").read_text())["invocations"]
+    assert first["resumed"] is False and first["packages"]["ngsolve"] == metadata.version("ngsolve")
+    assert first["packages"]["electrovesicle"] == ev.__version__ and first["python"].count(".") == 2
+    status = json.loads((finished_run / "status.json").read_text())
+    status["status"] = "running"  # as if killed: resume continues from the checkpoint
+    (finished_run / "status.json").write_text(json.dumps(status))
+    assert (
+        main(
+            [
+                "run",
+                "cell-case1",
+                *[a for s in TINY for a in ("--set", s)],
+                "--out",
+                str(finished_run),
+                "--resume",
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
+    invocations = json.loads((finished_run / "environment.json").read_text())["invocations"]
+    assert [i["resumed"] for i in invocations] == [False, True] and invocations[0] == first

@@ -4,12 +4,14 @@ Layout: ``config.toml`` (resolved), ``status.json``, ``history.csv`` (one row pe
 SI columns, flushed every row), ``fields/`` (the VTK time series for ParaView, ``series.pvd`` over
 ``vtu/mesh{k}_step{n}.vtu`` with C, P and, with a field, phi and E (:mod:`electrovesicle.io.vtk_series`), the
 C = 0 contours in ``contours.h5`` and the final state in HDF5), ``figures/`` (PNG and GIF), ``summary.json``
-(written atomically at the end).
+(written atomically at the end), ``environment.json`` (Python, platform and package versions of each invocation,
+:mod:`electrovesicle.io.environment`).
 """
 
 from __future__ import annotations
 
 import csv
+import json
 import os
 import shutil
 from pathlib import Path
@@ -25,6 +27,7 @@ from ..model.parameters import ConfigError
 from ..observe.observables import Snapshot
 from . import plotting
 from .atomic import atomic_write_text, write_json_atomic
+from .environment import ENVIRONMENT_FILE, software_environment
 from .state_io import STATE_FILE, save_state
 from .vtk_series import VTKSeries
 
@@ -77,7 +80,19 @@ class RunFolder:
         else:
             atomic_write_text(self.path / "config.toml", dump_toml(context.config))
         write_json_atomic(self.path / "status.json", {"status": "running", "version": __version__})
+        self._record_environment(bool(context.resumed))
         self._open_history(context.history if context.resumed else [])
+
+    def _record_environment(self, resumed: bool) -> None:
+        """Append this invocation to ``environment.json`` (``{"invocations": [...]}``; a fresh run starts the list)."""
+        path = self.path / ENVIRONMENT_FILE
+        earlier: list[Any] = []
+        if resumed and path.is_file():
+            try:
+                earlier = list(json.loads(path.read_text())["invocations"])
+            except (ValueError, TypeError, KeyError):  # torn or foreign: kept aside, not lost
+                path.replace(path.with_name(path.name + ".unreadable"))
+        write_json_atomic(path, {"invocations": [*earlier, software_environment(resumed)]})
 
     def _open_history(self, rows: list[dict[str, float]]) -> None:
         """(Re)write history.csv with ``rows`` atomically, then keep it open for appending."""

@@ -9,8 +9,8 @@ import os
 from collections.abc import Iterator
 from typing import Any
 
+from ..io.environment import THREAD_VARIABLES
 from ..model.parameters import ConfigError
-from .sweep_point import THREAD_VARIABLES
 
 __all__ = ["WORKER_ENV", "check_cluster_args", "open_client"]
 

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ..io.environment import THREAD_VARIABLES
 from ..io.output import write_json_atomic
 from ..io.results import load_run
 from ..model.config_io import config_to_dict
@@ -28,8 +29,6 @@ __all__ = ["POINT_FILE", "PointOutcome", "execute_point", "point_state", "single
 log = logging.getLogger(__name__)
 
 POINT_FILE = "sweep_point.json"
-THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS", "ELECTROVESICLE_THREADS")
-"""Thread-count variables pinned to 1 in every worker (one point per core)."""
 
 
 @dataclass
