@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import logging
 
+import matplotlib.pyplot as plt
 import pytest
 from conftest import threads_cluster
 
@@ -104,6 +105,8 @@ def test_quick_target_end_to_end_and_resume_skips_it(tmp_path):
     assert "- converged: adaptive mesh, h at the membrane 0.5 um, b = 1 um" in table
     for figure in ("fig3.png", "fig3_maps.png", "fig3_maps_converged.png"):
         assert (out / "fig3" / figure).stat().st_size > 1000
+    height, width, _ = plt.imread(out / "fig3" / "fig3_maps.png").shape
+    assert width > 1.5 * height  # one run: its C and phi maps side by side, not stacked in a tall strip
     assert (out / "fig3" / "converged" / "runs" / "Case_I" / "summary.json").is_file()
     stamp = (out / "fig3" / "runs" / "Case_I" / "summary.json").stat().st_mtime_ns
     results = reproduce("fig3", out, quick=True, resume=True)

@@ -33,19 +33,23 @@ def plot_potential(grid_r: np.ndarray, grid_z: np.ndarray, phi: np.ndarray, cont
 
 
 def save_montage(folders: Sequence[Path], labels: Sequence[str], path: Path) -> None:
-    """Two rows (C, phi) by one column per folder, each titled with its label (e.g. "E0 = 10 kV/m")."""
+    """Two rows (C, phi) by one column per folder, each titled with its label (e.g. "E0 = 10 kV/m"); a single folder
+    gets its C and phi maps side by side."""
     path.parent.mkdir(parents=True, exist_ok=True)
     n = max(len(folders), 1)
-    fig, axes = plt.subplots(2, n, figsize=(2.6 * n, 7), squeeze=False, layout="constrained")
+    single = len(folders) == 1
+    shape, size = ((1, 2), (6.0, 3.0)) if single else ((2, n), (2.6 * n, 7.0))
+    fig, axes = plt.subplots(*shape, figsize=size, squeeze=False, layout="constrained")
     for j, (folder, label) in enumerate(zip(folders, labels, strict=True)):
+        c_ax, phi_ax = (axes[0, 0], axes[0, 1]) if single else (axes[0, j], axes[1, j])
         grid = Path(folder) / "fields" / "final_grid.h5"
         if not grid.is_file():
-            axes[0, j].set_title(f"{label}: no final state")
+            c_ax.set_title(f"{label}: no final state")
             continue
         with h5py.File(grid, "r") as f:
             r, z, C, phi, contour = (np.array(f[k]) for k in ("grid_r", "grid_z", "C", "phi", "contour"))
-        plot_phase_field(r, z, C, contour, ax=axes[0, j], title=label)
-        plot_potential(r, z, phi, contour, ax=axes[1, j])
+        plot_phase_field(r, z, C, contour, ax=c_ax, title=label)
+        plot_potential(r, z, phi, contour, ax=phi_ax)
     fig.savefig(path, dpi=90)
     plt.close(fig)
 
