@@ -98,6 +98,7 @@ def _ramp_column(
     model: str,
     converged: bool,
 ) -> Column:
+    """A ramp target's column: its levels one after the other in ``out/ramp``, padded with "not run" after an end."""
     ramp_out = out / "ramp"
     config = target_config(target, (), quick, model, converged=converged)
     ramp_resume = resume and (ramp_out / "ramp.json").is_file()
