@@ -192,10 +192,11 @@ def _raised(job: Job, quick: bool, error: BaseException) -> Column:
 
 
 def target_columns(target: Target, mesh: str, results: dict[Job, Column]) -> list[Column | None]:
-    """The paper-mesh and converged columns of a target from its jobs' results (None: the column was not run)."""
+    """The paper-mesh and converged columns of a target from its jobs' results, in variant order whatever order the
+    jobs ended in (None: the column was not run)."""
     columns: list[Column | None] = []
     for converged, wanted in zip((False, True), wanted_columns(target, mesh), strict=True):
-        parts = [column for job, column in results.items() if job.target == target.name and job.converged == converged]
+        parts = [results[job] for job in jobs_of(target, mesh) if job.converged == converged]
         columns.append(_merged(parts) if wanted else None)
     return columns
 
@@ -225,7 +226,7 @@ def run_jobs(
         left[job.target] -= 1
         if not left[job.target]:
             target = TARGETS[job.target]
-            finish(target, target_columns(target, mesh, {j: results[j] for j in jobs if j in results}))
+            finish(target, target_columns(target, mesh, results))
 
     for target in pending:
         if not left[target.name]:  # no column of it runs (the mesh study's converged column)
