@@ -34,6 +34,7 @@ SUMMARY_KEYS = [
     "time",
     "steps",
     "rejected_steps",
+    "failed_solves",
     "newton_iterations",
     "wall_time_s",
     "converged",

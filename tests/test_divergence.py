@@ -21,6 +21,7 @@ def test_absurd_step_stops_cleanly_with_exit_3(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["converged"] is False and summary["status"].startswith("failed: step below dt_min")
     assert summary["steps"] == 0 and summary["rejected_steps"] >= 1
+    assert summary["failed_solves"] <= summary["rejected_steps"]
     assert json.loads((out / "status.json").read_text())["status"] == "failed"
     assert (out / "fields" / "state.h5").is_file()  # the last good state (here the initial one) is kept
 
@@ -40,6 +41,7 @@ def test_injected_nan_is_rejected_and_the_run_recovers(tiny_config, monkeypatch)
     monkeypatch.setattr(BDFStepper, "solve", poisoned)
     result = ev.run(apply_overrides(tiny_config, ["time.t_end=10.0"]))
     assert result.stats.rejected_steps >= 1
+    assert result.stats.failed_solves == 3  # each poisoned solve is one failed attempt, counted apart
     assert result.status == "reached t_end"
     energies = [row["bending_energy_J"] for row in result.history]
     assert np.all(np.isfinite(energies))
@@ -58,3 +60,4 @@ def test_linear_algebra_failure_is_a_rejection(tiny_config, monkeypatch):
     monkeypatch.setattr(BDFStepper, "solve", failing)
     result = ev.run(apply_overrides(tiny_config, ["time.t_end=5.0"]))
     assert result.stats.rejected_steps >= 1 and result.status == "reached t_end"
+    assert result.stats.failed_solves == 1

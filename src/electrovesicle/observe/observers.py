@@ -304,4 +304,11 @@ class LogObserver:
 
     def finalize(self, context: Any, result: Any) -> None:
         s = result.stats
-        log.info("%s after %d steps (%d rejected) in %.1f s", result.status, s.steps, s.rejected_steps, s.wall_time_s)
+        log.info(
+            "%s after %d steps (%d rejected, %d of them failed solves) in %.1f s",
+            result.status,
+            s.steps,
+            s.rejected_steps,
+            s.failed_solves,
+            s.wall_time_s,
+        )

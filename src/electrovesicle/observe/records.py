@@ -28,6 +28,7 @@ class RunStats:
 
     steps: int = 0
     rejected_steps: int = 0
+    failed_solves: int = 0  # rejections whose Newton or linear solve failed; the others failed the error test
     newton_iterations: int = 0
     factorizations: int = 0
     wall_time_s: float = 0.0

@@ -58,6 +58,7 @@ def make_summary(result: Result) -> dict[str, Any]:
             "time": last["time_s"],
             "steps": s.steps,
             "rejected_steps": s.rejected_steps,
+            "failed_solves": s.failed_solves,
             "newton_iterations": s.newton_iterations,
             "factorizations": s.factorizations,
             "wall_time_s": s.wall_time_s,
