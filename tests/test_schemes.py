@@ -32,7 +32,7 @@ def test_extrapolation_is_exact_for_quadratics():
 
 def _controller(predictive: bool) -> ErrorController:
     return ErrorController(
-        rtol=1e-3, safety=0.9, max_growth=2.0, shrink=0.8, dt_min=0.1, dt_max=100.0, predictive=predictive
+        rtol=1e-3, safety=0.9, max_growth=2.0, failure_shrink=0.25, dt_min=0.1, dt_max=100.0, predictive=predictive
     )
 
 
@@ -44,7 +44,7 @@ def test_error_controller_rules():
     assert ctl.decide(1e-9, 10.0, order=2).next_dt == pytest.approx(20.0)
     assert ctl.decide(1e-9, 80.0, order=2).next_dt == pytest.approx(100.0)
     failed = ctl.decide(0.0, 10.0, converged=False)
-    assert not failed.accept and failed.next_dt == pytest.approx(8.0)
+    assert not failed.accept and failed.next_dt == pytest.approx(2.5)
     assert not ctl.decide(float("nan"), 10.0).accept
 
 
@@ -92,6 +92,9 @@ def test_schemes_map_to_their_parts(tiny_config):
     stepper, controller = make_scheme(PhaseFieldProblem(tiny_config))
     assert stepper.estimate == "predictor" and not stepper.jacobian.policy.per_solve
     assert isinstance(controller, ErrorController) and controller.predictive
+    assert controller.failure_shrink == tiny_config.time.failure_shrink == tiny_config.time.shrink
+    _, controller = make_scheme(PhaseFieldProblem(apply_overrides(tiny_config, ["time.failure_shrink=0.25"])))
+    assert isinstance(controller, ErrorController) and controller.failure_shrink == 0.25
     _, controller = make_scheme(PhaseFieldProblem(apply_overrides(tiny_config, ["time.step_controller=elementary"])))
     assert isinstance(controller, ErrorController) and not controller.predictive
     assert resolve_solver("auto") == available_solvers()[0]

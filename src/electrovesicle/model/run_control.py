@@ -95,6 +95,14 @@ class TimeControl(Section):
     shrink: float = param(
         0.8, "-", "paper rule: step reduction after a rejection (and the comparison step)", lo=0, hi=1.0
     )
+    failure_shrink: float = param(
+        0.8,
+        "-",
+        "fast scheme: step reduction after a failed Newton or linear solve (as time.shrink by default; SUNDIALS' "
+        "CVODE uses 0.25)",
+        lo=0,
+        hi=1.0,
+    )
     safety: float = param(0.9, "-", "fast scheme: next dt = dt * safety * (rtol / error)^(1/(order+1))", lo=0, hi=1.0)
     max_growth: float = param(
         2.0,

@@ -106,7 +106,9 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
     fast_args = (problem, tc.order, newton_tol, tc.newton_max_iter, tc.shrink)
     stepper = BDFStepper(*fast_args, "predictor", RefreshPolicy(per_solve=False, contraction=FAST_CONTRACTION), solver)
     predictive = tc.step_controller == "predictive"
-    return stepper, ErrorController(tc.rtol, tc.safety, tc.max_growth, tc.shrink, nd.dt_min, nd.dt_max, predictive)
+    return stepper, ErrorController(
+        tc.rtol, tc.safety, tc.max_growth, tc.failure_shrink, nd.dt_min, nd.dt_max, predictive
+    )
 
 
 def _first_step(stepper: BDFStepper, state: SolverState, problem: PhaseFieldProblem, stats: RunStats) -> float:

@@ -127,8 +127,8 @@ class ErrorController:
 
     Accept if ``error <= rtol``; the next step is ``dt * clip(safety * (rtol / error)^(1/k),
     MIN_FACTOR, max_growth)`` (at most ``safety`` after a rejection), where k = q + 1 is the
-    asymptotic power of the local error (q the order of the estimate). A failed Newton solve is a
-    rejection with ``dt * shrink``.
+    asymptotic power of the local error (q the order of the estimate). A failed Newton or linear solve is a
+    rejection with ``dt * failure_shrink`` (``time.failure_shrink``).
 
     When the same step is rejected twice, the two attempts measure the power directly,
     k = log(err_1 / err_2) / log(dt_1 / dt_2), and that value (clamped to [MIN_POWER, q + 1]) replaces
@@ -146,7 +146,7 @@ class ErrorController:
     rtol: float
     safety: float
     max_growth: float
-    shrink: float
+    failure_shrink: float
     dt_min: float
     dt_max: float
     predictive: bool = True
@@ -160,7 +160,7 @@ class ErrorController:
     def decide(self, error: float, dt: float, converged: bool = True, order: int = 1) -> Decision:
         if not converged or not np.isfinite(error):
             self._rejected.clear()
-            return Decision(False, dt * self.shrink)
+            return Decision(False, dt * self.failure_shrink)
         power = float(order + 1)
         if error > self.rtol:
             power = self._observed_power(dt, error, power)
