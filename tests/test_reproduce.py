@@ -11,6 +11,7 @@ from conftest import threads_cluster
 
 from electrovesicle import load_preset
 from electrovesicle.cli import main
+from electrovesicle.io import montage
 from electrovesicle.model.parameters import ConfigError
 from electrovesicle.studies.comparison import ramp_table, run_table
 from electrovesicle.studies.reproduce import reproduce, target_names
@@ -255,3 +256,12 @@ def test_jobs_on_local_worker_processes(tmp_path, caplog):
     assert (out / "fig3" / "runs" / "Case_I" / "summary.json").is_file()
     assert (out / "fig3" / "converged" / "runs" / "Case_I" / "summary.json").is_file()
     assert (out / "fig3" / "fig3.png").stat().st_size > 1000
+
+
+def test_long_overlay_titles_take_two_lines(tmp_path, monkeypatch):
+    seen: list[str] = []
+    monkeypatch.setattr(montage, "plot_contour_overlay", lambda contours, names, ax, title, legend: seen.append(title))
+    titles = ["0 kV/m: sphere / sphere", "e11 = 2.5e-11 C/m: oblate / sphere"]
+    montage.save_contour_overlay([[None, None]], ["paper mesh"], titles, tmp_path / "overlay.png")
+    assert seen == ["0 kV/m: sphere / sphere", "e11 = 2.5e-11 C/m:\noblate / sphere"]
+    assert (tmp_path / "overlay.png").stat().st_size > 1000

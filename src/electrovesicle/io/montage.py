@@ -93,6 +93,10 @@ def plot_contour_overlay(
     return ax
 
 
+TITLE_CHARS = 28
+"""Characters of an overlay panel's title that fit on one line of its 2.1 in width at 8 pt."""
+
+
 def save_contour_overlay(
     columns: Sequence[Sequence[Path | None]], names: Sequence[str], titles: Sequence[str], path: Path, per_row: int = 4
 ) -> None:
@@ -112,6 +116,8 @@ def save_contour_overlay(
     fig, axes = plt.subplots(rows, cols, figsize=(2.1 * cols, 2.3 * rows), squeeze=False, layout="constrained")
     for k, title in enumerate(titles):
         contours = [final_contour(folders[k]) if k < len(folders) else None for folders in columns]
+        if len(title) > TITLE_CHARS:  # a long setup name and its classes: two lines, so neighbours do not overlap
+            title = title.replace(": ", ":\n", 1)
         plot_contour_overlay(contours, names, ax=axes[k // cols, k % cols], title=title, legend=False)
     handles, legend_names = axes[0, 0].get_legend_handles_labels()
     if handles:
