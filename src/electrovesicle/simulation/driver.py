@@ -215,8 +215,7 @@ def simulate(config: Config, observers: list[Any] | None = None, resume: Checkpo
             decision = controller.decide(outcome.error, attempt, outcome.converged, outcome.order)
             if not decision.accept:
                 stats.rejected_steps += 1
-                if not outcome.converged or not np.isfinite(outcome.error):
-                    stats.failed_solves += 1
+                stats.failed_solves += int(outcome.solve_failed)
                 log.debug("rejected dt=%.3g s (error %.2e, %s)", attempt * tau, outcome.error, outcome.reason)
                 if decision.next_dt < nd.dt_min:
                     status = (

@@ -8,6 +8,7 @@ and knows nothing of output. A failed Newton solve is reported as ``converged = 
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -42,6 +43,11 @@ class StepOutcome:
     factorizations: int = 0
     reason: str = ""
     order: int = 1  # order of the error estimate (the controller's exponent is 1 / (order + 1))
+
+    @property
+    def solve_failed(self) -> bool:
+        """The Newton or linear solve failed (no usable error estimate), as opposed to an error-test rejection."""
+        return not self.converged or not math.isfinite(self.error)
 
 
 @dataclass
