@@ -7,21 +7,23 @@ R0 = 10 um in the Cell box, the default adaptive mesh h = b/6 unless named:
   finest widths, against the sharp drop held spherical in the same box (fem/sharp/stokes_drop.py) and against
   Hadamard-Rybczynski in an unbounded fluid.
 - ``sediment_steady``: the settling drop at b = 1 um over 20 flow times: its velocity against the one-step value.
-- ``parasitic``: the static drop preset for 20 flow times eta R0 / gamma at b = 1 um: the largest speed over the
-  mesh in units of gamma / eta, and the contour's volume.
+- ``parasitic``: the static drop preset for 20 flow times eta R0 / gamma at b = 1, 0.75, 0.5 um: the largest speed
+  over the mesh in units of gamma / eta, and the contour's volume.
 - ``parasitic_h``: the same at b = 1 um for h = b/3, b/4, b/6 (is it the discretization's?).
-- ``taylor``: the drop-taylor preset (prolate, sigma_i/sigma_o = 2) at b = 1 um to 150 us (7 Taylor relaxation
-  times): D = (a - 1)/(a + 1) and the surface circulation against Taylor's (observe/taylor.py).
+- ``taylor``: the drop-taylor preset (prolate, sigma_i/sigma_o = 2) at b = 1, 0.75, 0.5, 0.35 um to 150 us (7 Taylor
+  relaxation times), and at b = 1 um in boxes of 120 and 240 um: D = (a - 1)/(a + 1) and the surface circulation,
+  their b -> 0 limits, against Taylor's (observe/taylor.py).
 - ``relaxation``: a prolate drop relaxing to a sphere, its decay time against the l = 2 mode's (physical time):
-  b = 1, 0.75 um in a box of 120 um, and b = 1 um in boxes of 60, 120 and 240 um.
+  b = 1, 0.75, 0.5 um in a box of 120 um (with the b -> 0 limit), and b = 1 um in boxes of 60, 120 and 240 um.
 - ``mobility``: the Cahn-Hilliard mobility's trade-off between the surface circulation and the contour's volume.
-- ``cost``: three steps of the sedimenting and of the Taylor drop at the default resolution (b = 0.5 um), and the
-  gradient flow of a prolate drop to its equilibrium.
+- ``cost``: at the default resolution (b = 0.5 um) the sedimenting drop to its terminal velocity, the Taylor drop to
+  its steady state, and beside them the gradient flow of a prolate drop to its equilibrium.
 
-Smaller widths, where a study stops above b = 0.5 um, cost hours per run on this machine at h = b/6 (the ``cost``
-study gives the time per step). Run: ``python benchmarks/stokes_drops.py [STUDY ...] [--out runs/stokes]``; a run
-folder that holds a finished run is read, not rerun. Writes ``benchmarks/results/stokes_drops.json`` (values, bands,
-wall times, version, date).
+The runs symmetric about z = 0 (all but the sedimenting drops) are solved on the upper half (model.md#stokes-model).
+Widths below 0.5 um (0.35 um in the sedimentation and Taylor studies aside) cost hours per run on this machine at
+h = b/6 (the ``cost`` study gives the time per step). Run:
+``python benchmarks/stokes_drops.py [STUDY ...] [--out runs/stokes]``; a run folder that holds a finished run is read,
+not rerun. Writes ``benchmarks/results/stokes_drops.json`` (values, bands, wall times, version, date).
 """
 
 from __future__ import annotations
@@ -46,7 +48,8 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 WIDTHS = (1.0e-6, 7.5e-7, 5.0e-7)
 FINER = (*WIDTHS, 3.5e-7)
-"""The sedimentation study adds b = 0.35 um: at eta_i / eta_o = 10 the three coarser widths are refused (order 0.7)."""
+"""The sedimentation and Taylor studies add b = 0.35 um: at eta_i / eta_o = 10 the three coarser widths are refused
+(order 0.7), and the Taylor drop's circulation is not asymptotic on them."""
 
 
 def _run(preset: str, sets: dict, out: Path) -> tuple[dict, float]:
@@ -118,13 +121,13 @@ def parasitic(out: Path) -> dict:
     tau = flow_time(cfg)
     capillary = cfg.constraints.tension / cfg.media.eta_o
     speeds, volumes, walls = [], [], []
-    for b in WIDTHS[:1]:  # smaller b for 20 flow times cost hours on this machine: not run
+    for b in WIDTHS:
         last, wall = _run("drop", {"phase_field.b": b, "time.t_end": 20.0 * tau}, out / f"parasitic_b{b:g}")
         speeds.append(last["max_velocity_m_per_s"] / capillary)
         volumes.append(last["volume_m3"] / (4.0 / 3.0 * math.pi * cfg.geometry.R0**3))
         walls.append(wall)
     return {
-        "widths_m": list(WIDTHS[:1]),
+        "widths_m": list(WIDTHS),
         "max_speed_over_capillary": speeds,
         "contour_volume_over_initial_sphere": volumes,
         "wall_s": walls,
@@ -149,17 +152,48 @@ def parasitic_h(out: Path) -> dict:
     return {"h_per_b": [3, 4, 6], "max_speed_over_capillary": speeds, "wall_s": walls}
 
 
-def taylor_drops(out: Path) -> dict:
-    """The prolate drop in the Cell box at b = 1 um on the default h = b/6 to 150 us (7 Taylor relaxation times).
-    Smaller b at h = b/6 costs hours per run on this machine (cost study): not run."""
-    drop = taylor.EXAMPLES["prolate"]
-    last, wall = _run("drop-taylor", {"phase_field.b": 1e-6, "time.t_end": 1.5e-4}, out / "taylor_prolate_b1e-06")
+TAYLOR_END = 1.5e-4
+"""The Taylor runs' end: 7 relaxation times (D within 0.2 % of its value 40 us earlier at b = 1 um, 0.31)."""
+TAYLOR_BOXES = (1.2e-4, 2.4e-4)
+"""Boxes (W = L) beside the Cell box's 60 um, at b = 1 um: the walls' effect on D and the circulation."""
+
+
+def _taylor_run(out: Path, b: float, box: float | None = None) -> dict:
+    sets: dict = {"phase_field.b": b, "time.t_end": TAYLOR_END}
+    name = f"taylor_prolate_b{b:g}"
+    if box is not None:
+        sets.update({"geometry.W": box, "geometry.L": box})
+        name += f"_box{box * 1e6:.0f}"
+    last, wall = _run("drop-taylor", sets, out / name)
+    record = ev.load_run(out / name)
+    summary = record.summary or {}
     return {
-        "prolate_b1um": {"D": _deformation(last), "circulation_m_per_s": last["interface_circulation_m_per_s"]},
-        "volume_change": last["volume_m3"] / ev.load_run(out / "taylor_prolate_b1e-06").history[0]["volume_m3"] - 1,
+        "D": _deformation(last),
+        "circulation_m_per_s": last["interface_circulation_m_per_s"],
+        "volume_change": last["volume_m3"] / record.history[0]["volume_m3"] - 1.0,
+        "steps": summary.get("steps"),
+        "unknowns": summary.get("unknowns"),
+        "solved_on": summary.get("solved_on"),
+        "wall_s": wall,
+    }
+
+
+def taylor_drops(out: Path) -> dict:
+    """The prolate drop (sigma_i / sigma_o = 2) to 150 us on the default h = b/6, solved on the upper half (the run is
+    symmetric about z = 0): b = 1, 0.75, 0.5, 0.35 um in the Cell box, D and the surface circulation with the b -> 0
+    limits of the three finest (order 1: the conduction and viscous excess of the diffuse layer,
+    model.md#sharp-limit-orders); b = 1 um in boxes of 120 and 240 um for the walls' effect; against Taylor's
+    unbounded drop (observe/taylor.py)."""
+    drop = taylor.EXAMPLES["prolate"]
+    runs = {f"{b:g}": _taylor_run(out, b) for b in FINER}
+    boxes = {f"{box:g}": _taylor_run(out, WIDTHS[0], box) for box in TAYLOR_BOXES}
+    return {
+        "widths": runs,
+        "boxes_b1um": boxes,
+        "D_limit": _limit([runs[f"{b:g}"]["D"] for b in FINER], FINER, order=1.0),
+        "circulation_limit": _limit([runs[f"{b:g}"]["circulation_m_per_s"] for b in FINER], FINER, order=1.0),
         "taylor_D": drop.deformation,
         "taylor_U_m_per_s": drop.velocity_amplitude,
-        "wall_s": wall,
     }
 
 
@@ -179,12 +213,13 @@ def _decay_time(history: list[dict], tau: float) -> float:
 def relaxation(out: Path) -> dict:
     """A prolate drop (v = 0.995, aspect 1.149) relaxing to a sphere: its decay time against the l = 2 mode's
     tau = eta_o R0 (2 lam + 3)(19 lam + 16) / (40 gamma (1 + lam)) (observe/taylor.py:relaxation_time; 21.9 us at
-    lam = 1). In b at W = L = 120 um; in the box at b = 1 um (60, 120, 240 um)."""
+    lam = 1). In b at W = L = 120 um (order 1 assumed: the diffuse layer's viscous and capillary excess); in the box at
+    b = 1 um (60, 120, 240 um)."""
     base = {"initial.shape": "prolate", "initial.reduced_volume": 0.995, "time.t_end": 1.0e-4}
     cfg = load_config("drop", base)
     tau = taylor.relaxation_time(cfg.geometry.R0, cfg.constraints.tension, cfg.media.eta_o, 1.0)
     ratios, walls = [], []
-    for b in WIDTHS[:2]:  # b = 0.5 um at h = b/6 in this box costs hours on this machine: not run
+    for b in WIDTHS:
         sets = {**base, "phase_field.b": b, "geometry.W": 1.2e-4, "geometry.L": 1.2e-4}
         _, wall = _run("drop", sets, out / f"relax_box120_b{b:g}")
         ratios.append(_decay_time(ev.load_run(out / f"relax_box120_b{b:g}").history, tau) / tau)
@@ -196,7 +231,7 @@ def relaxation(out: Path) -> dict:
         boxes[f"{width:g}"] = {"ratio": _decay_time(ev.load_run(folder).history, tau) / tau, "wall_s": wall}
     return {
         "tau_theory_s": tau,
-        "box_120um": {"widths_m": list(WIDTHS[:2]), "ratios": ratios, "wall_s": walls},
+        "box_120um": {"widths_m": list(WIDTHS), "ratios": ratios, "wall_s": walls, "limit": _limit(ratios, order=1.0)},
         "boxes_b1um": boxes,
     }
 
@@ -240,15 +275,16 @@ the far field holds its volume (measured: 339 steps to t = 8171 s at b = 0.5 um,
 
 
 def cost(out: Path) -> dict:
-    """At the default resolution (b = 0.5 um, h = b/6): three steps of a tenth of a flow time each of the sedimenting
-    and the Taylor drop (the cost per step; the steps a run needs come from the b = 1 um runs), and a prolate drop
-    (v = 0.995) relaxing to its equilibrium stop in the gradient flow (k = 0, the same tension; pseudo time)."""
+    """At the default resolution (b = 0.5 um, h = b/6), one after the other in this invocation: the sedimenting drop
+    to its terminal velocity (creeping flow has no inertia: the first step of 1e-3 flow times has it; the whole mesh,
+    gravity breaks the symmetry), the Taylor drop to its steady state (150 us, the ``taylor`` runs' end; the upper
+    half), and the baseline: a prolate drop (v = 0.995) relaxing to its equilibrium stop in the gradient flow (k = 0,
+    the same tension; pseudo time; the upper half)."""
     tau = flow_time(load_config("drop", {}))
-    steps = {"time.dt0": 0.1 * tau, "time.t_end": 0.3 * tau}
     rows = {}
     for name, preset, sets in (
-        ("stokes_sediment_3_steps", "drop-sediment", steps),
-        ("stokes_taylor_3_steps", "drop-taylor", steps),
+        ("stokes_sediment_terminal", "drop-sediment", {"time.dt0": 1e-3 * tau, "time.t_end": 1e-3 * tau}),
+        ("stokes_taylor_steady", "drop-taylor", {"time.t_end": TAYLOR_END}),
         ("gradient_relax", "drop", GRADIENT_DROP),
     ):
         folder = out / f"cost_{name}"
@@ -261,7 +297,9 @@ def cost(out: Path) -> dict:
             "status": record.status,
             "steps": summary.get("steps"),
             "unknowns": summary.get("unknowns"),
+            "solved_on": summary.get("solved_on"),
             "aspect_ratio": last["aspect_ratio"],
+            "drop_velocity_m_per_s": last.get("drop_velocity_m_per_s"),
         }
     return rows
 

@@ -72,8 +72,8 @@ class MeshSpec(Section):
     symmetry: str = param(
         "mirror",
         "-",
-        "adaptive mesh: mirror: a run symmetric about z = 0 (e11 = 0, a centred or symmetric initial state) is "
-        "solved on the upper half, the lower half its mirror image; none: on the whole mesh (an up-down "
+        "adaptive mesh: mirror: a run symmetric about z = 0 (e11 = 0, no gravity, a centred or symmetric initial "
+        "state) is solved on the upper half, the lower half its mirror image; none: on the whole mesh (an up-down "
         "asymmetric instability can then grow)",
         choices=("mirror", "none"),
     )

@@ -56,7 +56,8 @@ def stationary_jacobian(problem: PhaseFieldProblem) -> JacobianCache:
     policy = RefreshPolicy(per_solve=False, contraction=CONTRACTION)
     if problem.bordered:
         return BorderedJacobian(BorderedSystem(problem), solver, policy)
-    return JacobianCache(problem.residual_form(), problem.space.FreeDofs(), solver, policy)
+    free = problem.free_dofs(problem.space)  # the upper half's under a mirror map
+    return JacobianCache(problem.residual_form(), free, solver, policy, extend=problem.mirrored_inverse)
 
 
 def _axial_shift(problem: PhaseFieldProblem, u: np.ndarray) -> ng.BaseVector:

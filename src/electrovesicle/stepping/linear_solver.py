@@ -12,7 +12,7 @@ import contextlib
 import functools
 import logging
 import os
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -209,11 +209,21 @@ class JacobianCache:
         freedofs: free degrees of freedom.
         solver: NGSolve inverse type ("umfpack" or "pardiso").
         policy: refresh rules.
+        extend: wraps each factorization (e.g. a mirror map's extension of its updates to the lower half,
+            fem/terms/mirror.py); None keeps it as it is.
     """
 
-    def __init__(self, form: ng.BilinearForm, freedofs: Any, solver: str, policy: RefreshPolicy) -> None:
+    def __init__(
+        self,
+        form: ng.BilinearForm,
+        freedofs: Any,
+        solver: str,
+        policy: RefreshPolicy,
+        extend: Callable[[Any], Any] | None = None,
+    ) -> None:
         self.form = form
         self.freedofs = freedofs
+        self.extend = extend
         self.solver = solver
         self.policy = policy
         self.inverse: Any = None
@@ -314,6 +324,6 @@ class JacobianCache:
                         f"singular Newton matrix: {inverse.perturbed_pivots} perturbed pivots with PARDISO's "
                         "scaling and matching on"
                     )
-        self.inverse = inverse
+        self.inverse = inverse if self.extend is None else self.extend(inverse)
         self.factored_rate = rate
         self.factorizations += 1

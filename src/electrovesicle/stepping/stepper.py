@@ -120,7 +120,8 @@ class BDFStepper:
         if problem.bordered:  # the multipliers out of the element assembly (stepping/bordered.py)
             self.jacobian: JacobianCache = BorderedJacobian(BorderedSystem(problem), solver, policy)
         else:
-            self.jacobian = JacobianCache(self.form, self.freedofs, solver, policy)
+            free = problem.free_dofs(problem.space)  # the upper half's under a mirror map
+            self.jacobian = JacobianCache(self.form, free, solver, policy, extend=problem.mirrored_inverse)
         self._residual = problem.solution.vec.CreateVector()
         self._update = problem.solution.vec.CreateVector()
         self._trial: tuple[SolverState, float, np.ndarray] | None = None  # the last probe, reused by step

@@ -4,12 +4,14 @@ whole-mesh run; runs that are not symmetric are solved on the whole mesh."""
 
 from __future__ import annotations
 
+import ngsolve as ng
 import numpy as np
 import pytest
 from test_adaptive_mesh import ADAPTIVE
 
 from electrovesicle import run
 from electrovesicle.fem.core.problem import PhaseFieldProblem
+from electrovesicle.fem.terms.mirror import MirrorSymmetry
 from electrovesicle.model.config_io import apply_overrides, load_preset
 from electrovesicle.observe.observables import sample_grid
 from electrovesicle.stepping.stepper import BDFStepper, SolverState
@@ -65,7 +67,7 @@ def test_the_upper_half_residual_is_the_whole_residual_in_the_symmetric_basis(pr
     weight[mirror.on_plane] = 1.0
     free = np.array(half.free_dofs(half.space), dtype=bool)
     scale = np.max(np.abs(w))
-    for offset, _parity in mirror.blocks:
+    for offset, _parity, _size in mirror.blocks:
         rows = slice(offset, offset + n)
         expected = weight * w[rows]
         assert np.max(np.abs((h[rows] - expected)[free[rows]])) < 1e-10 * scale
@@ -154,3 +156,23 @@ def test_the_observation_grid_of_a_symmetric_state_samples_only_its_upper_rows()
     assert np.max(np.abs(C - C_whole)) < 1e-12
     assert half._located is not None and len(half._located[1]) == len(r) * ((len(z) + 1) // 2)
     assert np.min(half._located[1]) >= 0.0
+
+
+def test_a_vertex_field_uses_the_vertices_part_of_the_map():
+    """An order-1 field (the Stokes pressure) stacked after an order-2 one: its dofs are the vertices, the first
+    of the order-2 numbering, mirrored among themselves. Its lower half is set from its upper half and an odd
+    order-2 field's plane is zeroed; a field whose dofs are not closed under the map is refused."""
+    # two vertices (0 above, 1 its image below), then four edge midpoints (2 and 3 on the plane, 5 the image of 4)
+    points = np.array([[1.0, 1.0], [1.0, -1.0], [2.0, 0.0], [0.5, 0.0], [0.5, 2.0], [0.5, -2.0]])
+    n = len(points)
+    mirror = MirrorSymmetry.of_nodes(points, ((0, -1, n), (n, 1, 2)))
+    assert mirror is not None
+    u = np.arange(1.0, n + 3.0)
+    out = mirror.extend(u.copy())
+    assert out[1] == -out[0] and out[5] == -out[4] and out[2] == 0.0 and out[3] == 0.0  # odd: images and plane
+    assert out[n + 1] == out[n] == u[n]  # the vertex field: its lower vertex from the upper one
+    free = np.array(mirror.free(ng.BitArray([True] * (n + 2))), dtype=bool)
+    assert free.tolist() == [True, False, False, False, True, False, True, False]
+    not_closed = MirrorSymmetry.of_nodes(points, ((0, 1, 5),))
+    with pytest.raises(ValueError, match="not closed"):
+        not_closed.extend(u.copy())

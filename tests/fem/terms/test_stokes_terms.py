@@ -33,7 +33,33 @@ def test_the_stokes_layout_has_no_multiplier_but_the_pressure_mean(stepped):
     assert problem.state_layout.names == ("C", "phi", "mu", "ur", "uz", "p", "p_mean")
     assert problem.state_layout.multipliers() == ["p_mean"]
     assert [t.name for t in problem.terms] == ["cahn_hilliard", "stokes", "leaky_dielectric", "volume", "area"]
-    assert problem.mirror is None and not problem.bordered
+    assert problem.mirror is not None and not problem.bordered  # symmetric about z = 0: the upper half
+
+
+def test_the_upper_half_step_is_the_whole_meshs(stepped):
+    """fem/terms/mirror.py in the Stokes model: u_r and p (order 1, its vertices' mirror map) even, u_z and phi odd.
+    One step on the upper half, extended by its mirror image, is the step on the whole mesh within the Newton
+    tolerance (1e-4 in C; the two Newton solves stop at different iterates: measured 2.7e-8 in C, 1.7e-5 of
+    max |u_r|), and the solution is mirror-symmetric to the bit."""
+    problem, u_half = stepped
+    whole = PhaseFieldProblem(load_config("drop-taylor", {**COARSE, "mesh.symmetry": "none"}))
+    assert whole.mirror is None
+    stepper, _ = make_scheme(whole)
+    outcome = stepper.step(SolverState(0.0, whole.initial_state()), 1e-6 / whole.scales.time)
+    assert outcome.converged
+    layout = problem.state_layout
+    for name, parity in (("C", 1), ("ur", 1), ("p", 1), ("uz", -1), ("phi", -1)):
+        a, b = layout.view(u_half, name), layout.view(outcome.state.u, name)
+        scale = float(np.max(np.abs(b)))
+        print("upper half vs whole mesh:", name, np.max(np.abs(a - b)) / scale)
+        assert scale > 0.0 and np.max(np.abs(a - b)) < stepper.newton_tol * scale, name
+        image = problem.mirror.image[: len(a)]
+        assert np.array_equal(a[image], parity * a), name
+
+
+def test_gravity_keeps_the_whole_mesh():
+    """A settling drop is not symmetric about z = 0: no mirror map."""
+    assert PhaseFieldProblem(load_config("drop-sediment", COARSE)).mirror is None
 
 
 def test_a_remesh_moves_the_flow_and_keeps_int_c(stepped):

@@ -52,7 +52,8 @@ def test_the_layout_numbers_the_known_slots_in_order_whatever_the_terms_order(me
     assert np.array_equal(layout.indices(multipliers=True), [2 * scalar.ndof, 2 * scalar.ndof + 1])
     fields = layout.without_multipliers()
     assert fields.names == ("C", "P", "phi", "extra") and fields.ndof == layout.ndof - 2
-    assert layout.mirror_blocks() == tuple((layout.offset(n), 1) for n in ("C", "P", "phi", "extra"))
+    names = ("C", "P", "phi", "extra")
+    assert layout.mirror_blocks() == tuple((layout.offset(n), 1, layout.slot(n).space.ndof) for n in names)
     u = np.arange(layout.ndof, dtype=float)
     assert layout.value(u, "gamma") == 2 * scalar.ndof + 1 and layout.view(u, "P")[0] == scalar.ndof
 

@@ -38,7 +38,7 @@ from ..terms.base import Term
 from ..terms.constraints import AreaConstraint, VolumeConstraint
 from ..terms.layout import StateLayout
 from ..terms.maxwell_traction import MaxwellCoupling
-from ..terms.mirror import HalfPlane, MirrorSymmetry
+from ..terms.mirror import Block, HalfPlane, MirrorSymmetry
 from ..terms.paper_field import PaperField
 from ..terms.projection import ScalarProjection
 from . import observation
@@ -243,9 +243,7 @@ class PhaseFieldProblem:
     def _mirror_symmetry(self) -> MirrorSymmetry | None:
         """The dofs' mirror map, if this run may be solved on the upper half (fem/terms/mirror.py)."""
         nd = self.nd
-        if self.config.dynamics.kind == "stokes":  # gravity breaks it, and the P1 pressure has no mirror map yet
-            return None
-        if "P" not in self.state_layout:  # a drop (k = 0): the full Newton matrix, which has no mirrored solve
+        if self.config.dynamics.gravity != 0.0:  # buoyancy points down: a settling drop is not symmetric
             return None
         if not HalfPlane.eligible(self.layout, self.config.mesh.symmetry, nd.e11, nd.z0):
             return None
@@ -260,7 +258,7 @@ class PhaseFieldProblem:
     def symmetrized(self, u: np.ndarray) -> np.ndarray:
         return self.domain.symmetrized(u)
 
-    def free_dofs(self, space: ng.FESpace, blocks: tuple[tuple[int, int], ...] | None = None) -> ng.BitArray:
+    def free_dofs(self, space: ng.FESpace, blocks: tuple[Block, ...] | None = None) -> ng.BitArray:
         return self.domain.free_dofs(space, blocks)
 
     def mirrored_inverse(self, inverse: Any) -> Any:

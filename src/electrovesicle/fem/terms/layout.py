@@ -100,9 +100,9 @@ class StateLayout:
         ]
         return np.concatenate(parts) if parts else np.zeros(0, dtype=int)
 
-    def mirror_blocks(self) -> tuple[tuple[int, int], ...]:
-        """(offset, parity) of every mirrored field (the multipliers are not mirrored)."""
-        return tuple((self.offset(s.name), s.parity) for s in self.slots if not s.is_multiplier)
+    def mirror_blocks(self) -> tuple[tuple[int, int, int], ...]:
+        """(offset, parity, size) of every mirrored field (the multipliers are not mirrored)."""
+        return tuple((self.offset(s.name), s.parity, s.space.ndof) for s in self.slots if not s.is_multiplier)
 
     def without_multipliers(self) -> StateLayout:
         """The layout of the fields alone (the bordered Newton matrix's space)."""

@@ -23,8 +23,10 @@ from scipy.spatial import cKDTree
 from ..mesh.interface import UPPER, InterfaceMesh
 
 CF = Any  # an ngsolve CoefficientFunction
+Block = tuple[int, int, int]
+"""(offset, parity, size) of one stacked field (:class:`MirrorSymmetry`)."""
 
-__all__ = ["HalfPlane", "MirrorSymmetry", "MirroredInverse", "SYMMETRY_TOL", "mirror_images"]
+__all__ = ["Block", "HalfPlane", "MirrorSymmetry", "MirroredInverse", "SYMMETRY_TOL", "mirror_images"]
 
 SYMMETRY_TOL = 1e-8
 """A state whose C differs from its mirror image by more than this (max over the dofs) is solved on the whole mesh."""
@@ -50,16 +52,18 @@ class MirrorSymmetry:
         image: mirror image of each scalar dof (a permutation and its own inverse).
         lower: scalar dofs strictly below the mid-plane.
         on_plane: scalar dofs on the mid-plane.
-        blocks: (offset, parity) of each stacked field: +1 even (C, P), -1 odd (phi).
+        blocks: (offset, parity, size) of each stacked field: +1 even (C, P, u_r, p), -1 odd (phi, u_z); size its
+            dofs: the order-2 spaces' ``len(image)``, an order-1 space's (the pressure) the vertices, which come
+            first in the order-2 numbering and are mirrored among themselves.
     """
 
     image: np.ndarray
     lower: np.ndarray
     on_plane: np.ndarray
-    blocks: tuple[tuple[int, int], ...]
+    blocks: tuple[Block, ...]
 
     @classmethod
-    def of_nodes(cls, points: np.ndarray, blocks: tuple[tuple[int, int], ...]) -> MirrorSymmetry | None:
+    def of_nodes(cls, points: np.ndarray, blocks: tuple[Block, ...]) -> MirrorSymmetry | None:
         """The symmetry of the scalar space whose dofs sit at ``points`` (um); None if the mesh is not mirrored."""
         image = mirror_images(points)
         if image is None:
@@ -68,25 +72,35 @@ class MirrorSymmetry:
         on_plane = image == np.arange(len(image))
         return cls(image, np.nonzero((z < 0.0) & ~on_plane)[0], np.nonzero(on_plane)[0], blocks)
 
-    def with_blocks(self, blocks: tuple[tuple[int, int], ...]) -> MirrorSymmetry:
+    def with_blocks(self, blocks: tuple[Block, ...]) -> MirrorSymmetry:
         """The same scalar map for another stacking of the fields (e.g. the Newton matrix's reduced space)."""
         return MirrorSymmetry(self.image, self.lower, self.on_plane, blocks)
+
+    def _dofs(self, size: int) -> tuple[np.ndarray, np.ndarray]:
+        """The lower half's and the plane's dofs of a field with ``size`` dofs (the first ``size`` scalar dofs)."""
+        if size == len(self.image):
+            return self.lower, self.on_plane
+        if np.any(self.image[:size] >= size):
+            raise ValueError(f"a field of {size} dofs is not closed under the mirror map")
+        return self.lower[self.lower < size], self.on_plane[self.on_plane < size]
 
     def free(self, freedofs: ng.BitArray) -> ng.BitArray:
         """``freedofs`` without the lower half's dofs, and without the odd fields' dofs on the plane (phi = 0)."""
         free = np.array(freedofs, dtype=bool)
-        for offset, parity in self.blocks:
-            free[offset + self.lower] = False
+        for offset, parity, size in self.blocks:
+            lower, on_plane = self._dofs(size)
+            free[offset + lower] = False
             if parity < 0:
-                free[offset + self.on_plane] = False
+                free[offset + on_plane] = False
         return ng.BitArray(free.tolist())
 
     def extend(self, u: np.ndarray) -> np.ndarray:
         """u with its lower half (and the odd fields' plane) set from the upper half's mirror image, in place."""
-        for offset, parity in self.blocks:
-            u[offset + self.lower] = parity * u[offset + self.image[self.lower]]
+        for offset, parity, size in self.blocks:
+            lower, on_plane = self._dofs(size)
+            u[offset + lower] = parity * u[offset + self.image[lower]]
             if parity < 0:
-                u[offset + self.on_plane] = 0.0
+                u[offset + on_plane] = 0.0
         return u
 
     def asymmetry(self, u: np.ndarray, offset: int = 0) -> float:
@@ -138,7 +152,8 @@ class HalfPlane:
     @staticmethod
     def eligible(layout: Any, symmetry: str, e11: float, z0: float) -> bool:
         """Whether a run may be solved on the upper half: a mirrored interface mesh, ``mesh.symmetry = "mirror"``,
-        e11 = 0 (it breaks the symmetry in both field models) and a shape centred at z = 0."""
+        e11 = 0 (it breaks the symmetry in both field models) and a shape centred at z = 0 (the problem also needs
+        no gravity)."""
         mirrored = isinstance(layout, InterfaceMesh) and layout.mirrored
         return mirrored and symmetry == "mirror" and e11 == 0.0 and z0 == 0.0
 
@@ -167,7 +182,7 @@ class HalfPlane:
         """``measure`` (a fem/mesh/quadrature.py function) for the forms: the whole mesh, or its upper half."""
         return measure() if self.mirror is None else measure(self.mesh.Materials(UPPER))
 
-    def free_dofs(self, space: ng.FESpace, blocks: tuple[tuple[int, int], ...] | None = None) -> ng.BitArray:
+    def free_dofs(self, space: ng.FESpace, blocks: tuple[Block, ...] | None = None) -> ng.BitArray:
         """``space``'s free dofs for Newton: without the lower half's under a mirror map (``blocks`` its fields)."""
         if self.mirror is None:
             return space.FreeDofs()
