@@ -10,9 +10,9 @@ R0 = 10 um in the Cell box, the default adaptive mesh h = b/6 unless named:
 - ``parasitic``: the static drop preset for 20 flow times eta R0 / gamma at b = 1, 0.75, 0.5 um: the largest speed
   over the mesh in units of gamma / eta, and the contour's volume.
 - ``parasitic_h``: the same at b = 1 um for h = b/3, b/4, b/6 (is it the discretization's?).
-- ``taylor``: the drop-taylor preset (prolate, sigma_i/sigma_o = 2) at b = 1, 0.75, 0.5, 0.35 um to 150 us (7 Taylor
-  relaxation times), and at b = 1 um in boxes of 120 and 240 um: D = (a - 1)/(a + 1) and the surface circulation,
-  their b -> 0 limits, against Taylor's (observe/taylor.py).
+- ``taylor``: the drop-taylor preset (prolate, sigma_i/sigma_o = 2) and its oblate twin (0.5) at b = 1, 0.75, 0.5,
+  0.35 um to 150 us (7 Taylor relaxation times), and at b = 1 um in larger boxes: D = (a - 1)/(a + 1) and the
+  surface circulation, their b -> 0 limits, against Taylor's (observe/taylor.py).
 - ``relaxation``: a prolate drop relaxing to a sphere, its decay time against the l = 2 mode's (physical time):
   b = 1, 0.75, 0.5 um in a box of 120 um (with the b -> 0 limit), and b = 1 um in boxes of 60, 120 and 240 um.
 - ``mobility``: the Cahn-Hilliard mobility's trade-off between the surface circulation and the contour's volume.
@@ -158,9 +158,10 @@ TAYLOR_BOXES = (1.2e-4, 2.4e-4)
 """Boxes (W = L) beside the Cell box's 60 um, at b = 1 um: the walls' effect on D and the circulation."""
 
 
-def _taylor_run(out: Path, b: float, box: float | None = None) -> dict:
-    sets: dict = {"phase_field.b": b, "time.t_end": TAYLOR_END}
-    name = f"taylor_prolate_b{b:g}"
+def _taylor_run(out: Path, kind: str, b: float, box: float | None = None) -> dict:
+    drop = taylor.EXAMPLES[kind]
+    sets: dict = {"phase_field.b": b, "time.t_end": TAYLOR_END, "media.sigma_i": drop.sigma_i}
+    name = f"taylor_{kind}_b{b:g}"
     if box is not None:
         sets.update({"geometry.W": box, "geometry.L": box})
         name += f"_box{box * 1e6:.0f}"
@@ -178,23 +179,26 @@ def _taylor_run(out: Path, b: float, box: float | None = None) -> dict:
     }
 
 
-def taylor_drops(out: Path) -> dict:
-    """The prolate drop (sigma_i / sigma_o = 2) to 150 us on the default h = b/6, solved on the upper half (the run is
-    symmetric about z = 0): b = 1, 0.75, 0.5, 0.35 um in the Cell box, D and the surface circulation with the b -> 0
-    limits of the three finest (order 1: the conduction and viscous excess of the diffuse layer,
-    model.md#sharp-limit-orders); b = 1 um in boxes of 120 and 240 um for the walls' effect; against Taylor's
-    unbounded drop (observe/taylor.py)."""
-    drop = taylor.EXAMPLES["prolate"]
-    runs = {f"{b:g}": _taylor_run(out, b) for b in FINER}
-    boxes = {f"{box:g}": _taylor_run(out, WIDTHS[0], box) for box in TAYLOR_BOXES}
+def _taylor_drop(out: Path, kind: str, boxes: tuple[float, ...]) -> dict:
+    drop = taylor.EXAMPLES[kind]
+    runs = {f"{b:g}": _taylor_run(out, kind, b) for b in FINER}
     return {
         "widths": runs,
-        "boxes_b1um": boxes,
+        "boxes_b1um": {f"{box:g}": _taylor_run(out, kind, WIDTHS[0], box) for box in boxes},
         "D_limit": _limit([runs[f"{b:g}"]["D"] for b in FINER], FINER, order=1.0),
         "circulation_limit": _limit([runs[f"{b:g}"]["circulation_m_per_s"] for b in FINER], FINER, order=1.0),
         "taylor_D": drop.deformation,
         "taylor_U_m_per_s": drop.velocity_amplitude,
     }
+
+
+def taylor_drops(out: Path) -> dict:
+    """The prolate (sigma_i / sigma_o = 2) and the oblate (0.5) drop to 150 us on the default h = b/6, solved on the
+    upper half (the runs are symmetric about z = 0): b = 1, 0.75, 0.5, 0.35 um in the Cell box, D and the surface
+    circulation with the b -> 0 limits of the three finest (order 1: the conduction and viscous excess of the
+    diffuse layer, model.md#sharp-limit-orders); b = 1 um in boxes of 120 and 240 um (the oblate drop: 240 um) for
+    the walls' effect; against Taylor's unbounded drop (observe/taylor.py)."""
+    return {"prolate": _taylor_drop(out, "prolate", TAYLOR_BOXES), "oblate": _taylor_drop(out, "oblate", (2.4e-4,))}
 
 
 def _deformation(row: dict) -> float:
@@ -275,16 +279,20 @@ the far field holds its volume (measured: 339 steps to t = 8171 s at b = 0.5 um,
 
 
 def cost(out: Path) -> dict:
-    """At the default resolution (b = 0.5 um, h = b/6), one after the other in this invocation: the sedimenting drop
-    to its terminal velocity (creeping flow has no inertia: the first step of 1e-3 flow times has it; the whole mesh,
-    gravity breaks the symmetry), the Taylor drop to its steady state (150 us, the ``taylor`` runs' end; the upper
-    half), and the baseline: a prolate drop (v = 0.995) relaxing to its equilibrium stop in the gradient flow (k = 0,
-    the same tension; pseudo time; the upper half)."""
+    """At the default resolution (b = 0.5 um, h = b/6), one after the other in this invocation:
+
+    - the sedimenting drop to its terminal velocity (creeping flow has no inertia: the first step of 1e-3 flow
+      times has it; the whole mesh, gravity breaks the symmetry);
+    - the Taylor drop to its steady state (150 us, the ``taylor`` runs' end; the upper half), with the Stokes
+      model's default solver (the safeguarded PARDISO) and with UMFPACK;
+    - the baseline: a prolate drop (v = 0.995) relaxing to its equilibrium stop in the gradient flow (k = 0, the
+      same tension; pseudo time; the upper half)."""
     tau = flow_time(load_config("drop", {}))
     rows = {}
     for name, preset, sets in (
         ("stokes_sediment_terminal", "drop-sediment", {"time.dt0": 1e-3 * tau, "time.t_end": 1e-3 * tau}),
         ("stokes_taylor_steady", "drop-taylor", {"time.t_end": TAYLOR_END}),
+        ("stokes_taylor_steady_umfpack", "drop-taylor", {"time.t_end": TAYLOR_END, "time.linear_solver": "umfpack"}),
         ("gradient_relax", "drop", GRADIENT_DROP),
     ):
         folder = out / f"cost_{name}"

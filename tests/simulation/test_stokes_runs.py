@@ -156,8 +156,8 @@ def test_a_deformed_drop_relaxes_in_seconds_near_lambs_time():
     aspect - 1 near the l = 2 mode's eta_o R0 (2 lam + 3)(19 lam + 16) / (40 gamma (1 + lam)) = 21.9 us (lam = 1,
     observe/taylor.py:relaxation_time). Measured in the Cell box at b = 1 um, h = b/3, fitted to 60 us: 1.23 of
     it; the walls slow it (benchmarks/stokes_drops.py relaxation, h = b/6: 1.280, 1.149, 1.130 in boxes of 60, 120,
-    240 um at b = 1 um; 1.106 at b = 0.75 um in the 120 um box). Bounds: 1.1 and 1.5, which a wrong time unit (a
-    factor 2, or eta_i for eta_o) leaves."""
+    240 um at b = 1 um; in the 120 um box 1.106 and 1.069 at b = 0.75 and 0.5 um, limit 1.03 +- 0.22). Bounds: 1.1
+    and 1.5, which a wrong time unit (a factor 2, or eta_i for eta_o) leaves."""
     from electrovesicle.observe.taylor import relaxation_time
 
     sets = {**COARSE, "initial.shape": "prolate", "initial.reduced_volume": 0.995, "time.t_end": 6e-5}

@@ -126,7 +126,8 @@ class TimeControl(Section):
     linear_solver: str = param(
         "auto",
         "-",
-        "sparse direct solver of the fast and paper schemes: auto (pardiso if MKL is installed, else umfpack)",
+        "sparse direct solver of the fast and paper schemes: auto (pardiso if MKL is installed, else umfpack; in "
+        "the Stokes model pardiso with its scaling, matching and refinement on)",
         choices=("auto", "umfpack", "pardiso"),
     )
     grow_below: float = param(5.0e-4, "-", "paper rule: grow the step if the error is below this", lo=0)

@@ -9,7 +9,7 @@ import numpy as np
 from ..fem.core.problem import PhaseFieldProblem
 from ..observe.records import RunStats
 from ..stepping.controller import ErrorController, PaperController, initial_step
-from ..stepping.linear_solver import RefreshPolicy, resolve_solver
+from ..stepping.linear_solver import RefreshPolicy, resolve_solver, saddle_point_solver
 from ..stepping.stepper import BDFStepper, SolverState
 
 __all__ = ["FAST_CONTRACTION", "FAST_NEWTON_FRACTION", "first_step", "make_scheme"]
@@ -41,9 +41,7 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
         return BDFStepper(*args, "paper", RefreshPolicy(every_iteration=True), "umfpack"), paper_rule
     solver = resolve_solver(tc.linear_solver)
     if tc.linear_solver == "auto" and problem.config.dynamics.kind == "stokes":
-        # the saddle point's zero pressure block: PARDISO's pattern-only ordering perturbs pivots and falls back to
-        # its safeguarded factorization, slower than UMFPACK's (docs/decisions.md#stokes-solver)
-        solver = "umfpack"
+        solver = saddle_point_solver()
     if tc.scheme == "paper":
         return BDFStepper(*args, "paper", RefreshPolicy(per_solve=True), solver), paper_rule
     newton_tol = min(tc.fast_newton_tol, FAST_NEWTON_FRACTION * tc.rtol)  # below the local error test

@@ -32,6 +32,7 @@ __all__ = [
     "contraction_estimate",
     "parallel_section",
     "resolve_solver",
+    "saddle_point_solver",
     "threads",
 ]
 
@@ -152,6 +153,18 @@ def _pardiso_works() -> bool:
 def available_solvers() -> list[str]:
     """Sparse direct solvers usable here, fastest first."""
     return (["pardiso"] if _pardiso_works() else []) + ["umfpack"]
+
+
+def saddle_point_solver() -> str:
+    """The inverse type of the Stokes model's coupled Newton matrix: PARDISO with its safeguards, else UMFPACK.
+
+    The zero pressure block defeats the fast PARDISO's pattern-only ordering (it perturbs a pivot on every
+    factorization, so the safeguarded one would follow each time). UMFPACK's numerical pivoting fills in more as
+    the step grows: on the Taylor drop (b = 1 um) its linearization and factorization took 3.2 s at the first step
+    and 16-17 s at the last, against 3.5-5.0 s throughout for the safeguarded PARDISO's factorization
+    (docs/decisions.md#stokes-solver).
+    """
+    return PARDISO_SAFE_TYPE if _pardiso_works() else "umfpack"
 
 
 def resolve_solver(name: str) -> str:

@@ -88,3 +88,14 @@ def test_a_drop_in_the_gradient_flow_runs_and_stops_on_its_free_energy():
     last = result.history[-1]
     assert last["bending_energy_J"] == 0.0 and last["free_energy_J"] == last["surface_energy_J"] > 0.0
     assert result.summary["dynamics_kind"] == "gradient" and result.stats.failed_solves == 0
+
+
+def test_the_stokes_newton_matrix_is_factored_by_the_safeguarded_pardiso():
+    """time.linear_solver = "auto" in the Stokes model: PARDISO with its safeguards where MKL is installed
+    (docs/decisions.md#stokes-solver), UMFPACK otherwise; an explicit choice is kept."""
+    from electrovesicle.stepping.linear_solver import PARDISO_SAFE_TYPE, available_solvers
+
+    stepper, _ = make_scheme(PhaseFieldProblem(load_config("drop-taylor", COARSE)))
+    assert stepper.jacobian.solver == (PARDISO_SAFE_TYPE if "pardiso" in available_solvers() else "umfpack")
+    chosen, _ = make_scheme(PhaseFieldProblem(load_config("drop-taylor", {**COARSE, "time.linear_solver": "umfpack"})))
+    assert chosen.jacobian.solver == "umfpack"
