@@ -40,8 +40,8 @@ def make_scheme(problem: PhaseFieldProblem) -> tuple[BDFStepper, PaperController
     if tc.scheme == "reference":
         return BDFStepper(*args, "paper", RefreshPolicy(every_iteration=True), "umfpack"), paper_rule
     solver = resolve_solver(tc.linear_solver)
-    if tc.linear_solver == "auto" and problem.config.dynamics.kind == "stokes":
-        solver = saddle_point_solver()
+    if tc.linear_solver != "umfpack" and problem.config.dynamics.kind == "stokes":
+        solver = saddle_point_solver()  # "pardiso" too: the fast one would refactor with safeguards every time
     if tc.scheme == "paper":
         return BDFStepper(*args, "paper", RefreshPolicy(per_solve=True), solver), paper_rule
     newton_tol = min(tc.fast_newton_tol, FAST_NEWTON_FRACTION * tc.rtol)  # below the local error test

@@ -71,8 +71,11 @@ def _resumed(config: Config, resume: Checkpoint, terms: Sequence[TermFactory]) -
     """The checkpoint's state, targets, counters and history on its mesh."""
     problem = _problem(config, resume, terms)
     problem.target_volume, problem.target_area = resume.target_volume, resume.target_area
-    state = resume.state
-    problem.match_symmetry(state.u)  # a checkpoint of a symmetric run is exactly symmetric
+    problem.match_symmetry(resume.state.u)
+    # a checkpoint of a symmetric run is exactly symmetric (this changes nothing); one written on the whole mesh
+    # (e.g. by a version that solved the Stokes model there) is made so in every field, not only C
+    s = resume.state
+    state = SolverState(s.t, problem.symmetrized(s.u), tuple((t, problem.symmetrized(u)) for t, u in s.previous))
     if problem.staggered:
         problem.hold_potential(state.u)
     snapshot = observe(problem, state.u)

@@ -220,7 +220,7 @@ class JacobianCache:
     Args:
         form: the residual form (its ``AssembleLinearization`` gives the Jacobian).
         freedofs: free degrees of freedom.
-        solver: NGSolve inverse type ("umfpack" or "pardiso").
+        solver: NGSolve inverse type ("umfpack", "pardiso", or :data:`PARDISO_SAFE_TYPE` alone).
         policy: refresh rules.
         extend: wraps each factorization (e.g. a mirror map's extension of its updates to the lower half,
             fem/terms/mirror.py); None keeps it as it is.
@@ -315,13 +315,15 @@ class JacobianCache:
         so whether the fallback is taken depends on the matrix alone (resume stays bitwise).
 
         Raises:
-            SingularMatrixError: the safeguarded factorization perturbed pivots too (singular matrix).
+            SingularMatrixError: the safeguarded factorization perturbed pivots (singular matrix).
             NgException: UMFPACK could not factor the matrix.
         """
         self.inverse = None
         matrix = self.linearize(vec)
         if self.solver != "pardiso":
             inverse = matrix.Inverse(self.freedofs, inverse=self.solver)
+            if getattr(inverse, "perturbed_pivots", 0):  # the safeguarded PARDISO chosen directly (Stokes)
+                raise SingularMatrixError(f"singular Newton matrix: {inverse.perturbed_pivots} perturbed pivots")
         else:
             if self._factorization is not None:
                 self._factorization.Update()

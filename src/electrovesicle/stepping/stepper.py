@@ -94,7 +94,7 @@ class BDFStepper:
         shrink: the comparison step of the paper estimate is ``shrink * dt`` (paper: 0.8).
         estimate: "paper" or "predictor".
         policy: when the Jacobian is refreshed (:class:`RefreshPolicy`; default chord Newton per solve).
-        solver: NGSolve sparse direct solver ("umfpack" or "pardiso").
+        solver: NGSolve sparse direct solver ("umfpack", "pardiso" or the safeguarded PARDISO's type).
     """
 
     def __init__(
@@ -115,7 +115,6 @@ class BDFStepper:
         self.shrink = shrink
         self.estimate = estimate
         self.form = problem.residual_form()
-        self.freedofs = problem.space.FreeDofs()
         policy = policy or RefreshPolicy()
         if problem.bordered:  # the multipliers out of the element assembly (stepping/bordered.py)
             self.jacobian: JacobianCache = BorderedJacobian(BorderedSystem(problem), solver, policy)

@@ -78,7 +78,7 @@ def functionals(problem: Observed, u: np.ndarray) -> Functionals:
     integrals = {key: (i.density, i.si) for t in problem.terms for key, i in t.integrals(state).items()}
     quantities = {**energies, **integrals}
     weight = TWO_PI * problem.r
-    # every density is even in z when e11 = 0, the only case with a mirror map
+    # every density is even in z under a mirror map (e11 = 0, no gravity, a symmetric state)
     values = problem.integrate_many([density * weight for density, _ in quantities.values()], even=True)
     scaled = {key: value * si for (key, (_, si)), value in zip(quantities.items(), values, strict=True)}
     observables = {key: value for t in problem.terms for key, value in t.observables(state).items()}

@@ -100,7 +100,7 @@ class StateLayout:
         ]
         return np.concatenate(parts) if parts else np.zeros(0, dtype=int)
 
-    def mirror_blocks(self) -> tuple[tuple[int, int, int], ...]:
+    def mirror_blocks(self) -> tuple[tuple[int, int, int], ...]:  # mirror.Block
         """(offset, parity, size) of every mirrored field (the multipliers are not mirrored)."""
         return tuple((self.offset(s.name), s.parity, s.space.ndof) for s in self.slots if not s.is_multiplier)
 

@@ -1,14 +1,16 @@
 """The mirror-symmetric subspace of a run that is symmetric about the electrodes' mid-plane z = 0
 (model.md#adaptive-mesh).
 
-With e11 = 0 and an initial shape centred at z = 0 the model is symmetric under z -> -z: C and P are even and phi
-is odd (the electrodes hold phi = +-phi0, so phi = 0 on the mid-plane). On the mirrored interface mesh every dof of
-an order-2 H1 space has its mirror image, so an even field is fixed by its dofs at z >= 0 and an odd one by those
-at z > 0. Tested with the symmetrized basis functions, the residual of the whole mesh is the residual integrated
-over the upper half with the weight 2 r (a basis function off the plane lives in one half; one on the plane is its
-own image and gets equal halves). So the forms integrate over the upper half only, the Newton matrix is factored
-on the upper half's dofs, and each update is extended to the lower half by its mirror image: half the assembly and
-half the factorization, and the state the rest of the code sees is the whole, exactly symmetric one.
+With e11 = 0, no gravity and an initial shape centred at z = 0 the model is symmetric under z -> -z: C and P are
+even and phi is odd (the electrodes hold phi = +-phi0, so phi = 0 on the mid-plane); in the Stokes model u_r, p and
+mu are even and u_z odd. On the mirrored interface mesh every dof of an order-2 H1 space has its mirror image (and
+the vertices, the first dofs, the dofs of an order-1 space, among themselves), so an even field is fixed by its
+dofs at z >= 0 and an odd one by those at z > 0. Tested with the symmetrized basis functions, the residual of the
+whole mesh is the residual integrated over the upper half with the weight 2 r (a basis function off the plane lives
+in one half; one on the plane is its own image and gets equal halves). So the forms integrate over the upper half
+only, the Newton matrix is factored on the upper half's dofs, and each update is extended to the lower half by its
+mirror image: half the assembly and half the factorization, and the state the rest of the code sees is the whole,
+exactly symmetric one.
 """
 
 from __future__ import annotations
@@ -46,7 +48,7 @@ def mirror_images(points: np.ndarray) -> np.ndarray | None:
 
 @dataclass(frozen=True)
 class MirrorSymmetry:
-    """Which dofs of a vector of stacked order-2 fields mirror which, and with what sign.
+    """Which dofs of a vector of stacked order-2 (and order-1) fields mirror which, and with what sign.
 
     Attributes:
         image: mirror image of each scalar dof (a permutation and its own inverse).
